@@ -1,0 +1,148 @@
+// Wheel odometry, the measurement side of the data flow:
+//   encoder ticks (wrap-safe deltas, caller) → wheel angle increments Δφ_D, Δφ_E [rad]
+//   + the encoder sample's stamp → Odometry → pose q = [x y θ]ᵀ and twist V = [v ω]ᵀ.
+//
+// Displacements: the seed's ᵛT_W applied to angle increments instead of speeds,
+//   [Δs Δθ]ᵀ = ᵛT_W·[Δφ_D Δφ_E]ᵀ,  Δs = (r_D·Δφ_D + r_E·Δφ_E)/2,  Δθ = (r_D·Δφ_D − r_E·Δφ_E)/b.
+// Pose: q' = ᑫT_V·V integrated exactly over the step, assuming a constant twist between two
+// samples (a circular arc):
+//   x += Δs·cos(θ + Δθ/2)·sinc(Δθ/2),  y += Δs·sin(θ + Δθ/2)·sinc(Δθ/2),  θ += Δθ,
+// sinc(h) = sin(h)/h evaluated by its Taylor series below kSmallAngleThreshold, so there is no
+// division by a tiny Δθ and a straight line (Δθ = 0) is x += Δs·cosθ exactly.
+//
+// Twist: displacement over elapsed sample time across a window of `velocity_window` seconds,
+//   v = (s_now − s_old)/(t_now − t_old),  ω = (θ_now − θ_old)/(t_now − t_old),
+// where s, θ are the cumulative path length and heading and t_old is the oldest sample not
+// older than t_now − velocity_window (at least the previous sample). This is the exact mean
+// twist over [t_old, t_now]: exact for a constant twist, whatever the sample spacing (no
+// spikes from jittery intervals, since only sample stamps are used), and for a linearly
+// changing twist it equals the true twist at the window's midpoint, i.e. the reported twist
+// lags by (t_now − t_old)/2 ≈ velocity_window/2 (twistDelay()). A longer window averages
+// more encoder quantisation (σ_v ∝ 1/window) at the cost of more lag.
+//
+// Covariance (seed's ᵛT_W and the Jacobians of the arc update, per step):
+//   P ← F·P·Fᵀ + G·Q·Gᵀ,  F = ∂q⁺/∂q,  G = ∂q⁺/∂[Δφ_D Δφ_E],
+//   Q = diag(k·|Δφ_D|, k·|Δφ_E|)  with k = slip_variance_rate (wheel slip, grows with travel).
+// Encoder quantisation adds σ_q² = encoder_resolution²/12 per reading, but it does not
+// accumulate: the readings telescope (Δφ_k = φ_k − φ_{k−1}), so only the baseline reading
+// (propagated through F from the baseline on) and the latest reading (G₀·Σ_q·G₀ᵀ with
+// G₀ = ᑫT_V(θ)·ᵛT_W, added when queried) enter; intermediate readings only through the change
+// of G between consecutive steps, which is neglected. The twist covariance is the quantisation
+// of the two readings at the window ends divided by the window span.
+//
+// Pure: stamps are passed in (int64 ns, e.g. the kernel's receive stamp), no clocks, no
+// allocation (fixed-capacity ring buffer), no exceptions.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "diff_drive_can/diff_drive_kinematics.h"
+
+namespace diff_drive_can {
+
+/// Below this |Δθ/2| [rad], sinc(h) = 1 − h²/6 + h⁴/120 (truncation h⁶/5040 < 2e-22).
+constexpr double kSmallAngleThreshold = 1e-3;
+
+struct OdometryParameters {
+  DiffDriveGeometry geometry;        ///< r_D, r_E [m], b [m]
+  double velocity_window = 0.05;     ///< twist averaging window [s], > 0
+  double encoder_resolution = 0.0;   ///< wheel angle per encoder tick [rad], ≥ 0 (0: none)
+  double slip_variance_rate = 0.0;   ///< k: Var(Δφ) grows by k·|Δφ| [rad²/rad], ≥ 0
+
+  /// One message per invalid parameter ("odometry/velocity_window = 0 must be > 0").
+  std::vector<std::string> validate(const std::string& prefix = "odometry/") const;
+};
+
+enum class OdometryStatus {
+  kUpdated,            ///< pose and twist advanced
+  kBaselineSet,        ///< first sample (or first after clearBaseline()): stamp taken as the
+                       ///< baseline, its increments ignored, pose unchanged
+  kNonIncreasingStamp, ///< stamp ≤ previous stamp (duplicate/reordered frame): increments
+                       ///< still integrated into the pose (distance is never lost), stamp
+                       ///< ignored, twist window unchanged in time
+  kNonFiniteInput,     ///< NaN/inf increment: sample skipped, nothing changed
+};
+
+class Odometry {
+ public:
+  /// Ring-buffer capacity: the window holds at most this many samples (0.05 s at up to
+  /// ~10 kHz). Beyond it the oldest samples drop out and the window span shrinks.
+  static constexpr std::size_t kWindowCapacity = 512;
+
+  /// @pre params.validate() is empty (checked at start-up, not here).
+  explicit Odometry(const OdometryParameters& params = OdometryParameters());
+
+  /// Integrates one encoder sample: wheel angle increments since the previous sample
+  /// dphi_D (right), dphi_E (left) [rad], taken at stamp_ns [ns].
+  OdometryStatus update(double dphi_D, double dphi_E, int64_t stamp_ns);
+
+  /// Takes stamp_ns [ns] as the baseline now; the next update() integrates from it.
+  void setBaseline(int64_t stamp_ns);
+  /// Forgets the baseline (e.g. the encoder counters restarted): the next update() only sets
+  /// it again, so a restart never makes the pose jump. Pose kept, twist window cleared.
+  void clearBaseline();
+  bool hasBaseline() const { return has_baseline_; }
+
+  /// Sets the pose (x, y [m], θ [rad]) and zeroes its covariance; the twist window holds
+  /// path length and heading change, not pose, so the twist is unaffected.
+  void resetPose(double x, double y, double heading);
+
+  double x() const { return x_; }              ///< [m]
+  double y() const { return y_; }              ///< [m]
+  double heading() const { return heading_; }  ///< θ wrapped to [−π, π] [rad]
+  double linear() const { return linear_; }    ///< v, mean over the window [m/s]
+  double angular() const { return angular_; }  ///< ω, mean over the window [rad/s]
+  int64_t stamp() const { return stamp_ns_; }  ///< stamp of the latest sample [ns]
+  /// (t_now − t_old)/2: how far the twist lags the latest sample [s]; 0 without a twist.
+  double twistDelay() const;
+
+  /// Pose covariance of [x y θ] [m², m², rad², cross terms m·rad].
+  Eigen::Matrix3d poseCovariance() const;
+  /// Twist covariance of [v ω] from the quantisation of the window's end readings
+  /// [(m/s)², (rad/s)², m·rad/s²]; zero until two samples are in the window.
+  Eigen::Matrix2d twistCovariance() const;
+
+  const OdometryParameters& parameters() const { return params_; }
+
+ private:
+  struct WindowSample {
+    int64_t stamp_ns;  ///< sample stamp [ns]
+    double s;          ///< cumulative path length since the baseline [m]
+    double theta;      ///< cumulative heading change since the baseline [rad]
+  };
+
+  void integratePose(double ds, double dtheta, double dphi_D, double dphi_E);
+  void pushWindowSample(int64_t stamp_ns);
+  /// Covariance of one reading's quantisation mapped to the pose at heading θ: G₀·Σ_q·G₀ᵀ.
+  Eigen::Matrix3d readingCovariance(double heading) const;
+  const WindowSample& windowAt(std::size_t i) const;  ///< 0 = oldest
+
+  OdometryParameters params_;
+  Eigen::Matrix2d T_VW_;       ///< ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ] [m, rad]
+  double sigma_q2_ = 0.0;      ///< quantisation variance of one reading [rad²]
+  int64_t window_ns_ = 0;      ///< velocity_window [ns]
+
+  double x_ = 0.0;             ///< [m]
+  double y_ = 0.0;             ///< [m]
+  double heading_ = 0.0;       ///< [rad], wrapped to [−π, π]
+  double linear_ = 0.0;        ///< [m/s]
+  double angular_ = 0.0;       ///< [rad/s]
+  Eigen::Matrix3d P_;          ///< propagated pose covariance (without the latest reading)
+
+  bool has_baseline_ = false;
+  int64_t stamp_ns_ = 0;       ///< latest accepted stamp [ns]
+  double s_total_ = 0.0;       ///< cumulative path length since the baseline [m]
+  double theta_total_ = 0.0;   ///< cumulative heading change since the baseline [rad]
+
+  std::array<WindowSample, kWindowCapacity> window_;
+  std::size_t window_begin_ = 0;  ///< index of the oldest sample in window_
+  std::size_t window_size_ = 0;   ///< number of samples in window_
+};
+
+}  // namespace diff_drive_can

@@ -1,0 +1,9 @@
+# One wheel's encoder sample as decoded from its controller's feedback frame.
+time stamp              # kernel receive time of the feedback frame (SO_TIMESTAMP)
+int32 ticks             # encoder count, wraps at 2^31 (use wrap-safe deltas)
+float64 position        # wheel angle since the driver started [rad] (unwrapped ticks)
+float64 velocity        # wheel speed from the last two samples [rad/s]
+float64 current         # armature current [A]
+uint8 status            # controller status bits (doc/can_protocol.md)
+uint8 counter           # feedback rolling counter
+bool online             # heartbeat and feedback fresh

@@ -1,0 +1,5 @@
+# Armature voltages E = [e_D e_E]ᵀ commanded to the two motor controllers.
+Header header
+float64 right   # e_D [V]
+float64 left    # e_E [V]
+bool enable     # false: controllers brake (0 V, bridge shorted)

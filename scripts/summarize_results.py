@@ -1,0 +1,40 @@
+#!/usr/bin/env python3
+"""Summarises the JUnit XML of scripts/test_suite into the line "N passed, N failed".
+
+A test binary or rostest that exited non-zero without a failing test case in its XML (a
+crash, a timeout, a missing file) counts as one failure, so nothing is lost silently.
+"""
+import glob
+import os
+import sys
+import xml.etree.ElementTree as ET
+
+
+def main(results_dir):
+    passed, failed = 0, 0
+    for rc_file in sorted(glob.glob(os.path.join(results_dir, "*.rc"))):
+        name = os.path.basename(rc_file)[:-3]
+        rc = int(open(rc_file).read().strip() or 1)
+        xml_files = glob.glob(os.path.join(results_dir, "**", name + ".xml"), recursive=True)
+        cases_failed = 0
+        for xml_file in xml_files:
+            try:
+                root = ET.parse(xml_file).getroot()
+            except ET.ParseError:
+                continue
+            for case in root.iter("testcase"):
+                if case.find("failure") is not None or case.find("error") is not None:
+                    cases_failed += 1
+                    print("FAILED: %s: %s.%s" % (name, case.get("classname"), case.get("name")))
+                elif case.find("skipped") is None:
+                    passed += 1
+        failed += cases_failed
+        if rc != 0 and cases_failed == 0:
+            failed += 1
+            print("FAILED: %s exited with %d (see %s.log)" % (name, rc, name))
+    print("%d passed, %d failed" % (passed, failed))
+    return 0 if failed == 0 and passed > 0 else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1]))

@@ -1,0 +1,205 @@
+// Wheel odometry: ᵛT_W on angle increments, exact-arc pose integration with a Taylor-series
+// sinc, windowed twist from sample stamps, and Jacobian-propagated covariances.
+#include "diff_drive_can/odometry.h"
+
+#include <cmath>
+#include <sstream>
+
+namespace diff_drive_can {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kNanosecond = 1e-9;  ///< [s/ns]
+
+/// sinc(h) = sin(h)/h and its derivative (h·cos h − sin h)/h², by Taylor series near 0.
+void sincAndDerivative(double h, double& sinc, double& dsinc) {
+  if (std::abs(h) < kSmallAngleThreshold) {
+    const double h2 = h * h;
+    sinc = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0);   // 1 − h²/6 + h⁴/120
+    dsinc = -h / 3.0 * (1.0 - h2 / 10.0);        // −h/3 + h³/30
+    return;
+  }
+  const double s = std::sin(h), c = std::cos(h);
+  sinc = s / h;
+  dsinc = (h * c - s) / (h * h);
+}
+
+/// θ wrapped to [−π, π]; one branch for the usual case |Δθ| < π per step.
+double wrapAngle(double theta) {
+  if (theta > kPi) {
+    theta -= 2.0 * kPi;
+  } else if (theta < -kPi) {
+    theta += 2.0 * kPi;
+  }
+  if (std::abs(theta) > kPi) theta = std::remainder(theta, 2.0 * kPi);
+  return theta;
+}
+
+void check(std::vector<std::string>& errors, const std::string& key, double value,
+           bool may_be_zero) {
+  std::ostringstream msg;
+  if (!std::isfinite(value)) {
+    msg << key << " = " << value << " is not a finite number";
+  } else if (may_be_zero ? value < 0.0 : value <= 0.0) {
+    msg << key << " = " << value << " must be " << (may_be_zero ? ">= 0" : "> 0");
+  } else {
+    return;
+  }
+  errors.push_back(msg.str());
+}
+
+}  // namespace
+
+std::vector<std::string> OdometryParameters::validate(const std::string& prefix) const {
+  std::vector<std::string> e;
+  check(e, prefix + "wheel_radius_right", geometry.r_D, false);
+  check(e, prefix + "wheel_radius_left", geometry.r_E, false);
+  check(e, prefix + "wheel_separation", geometry.b, false);
+  check(e, prefix + "velocity_window", velocity_window, false);
+  if (std::isfinite(velocity_window) && velocity_window > 0.0 && velocity_window < 1e-6) {
+    e.push_back(prefix + "velocity_window must be >= 1e-6 s");
+  }
+  check(e, prefix + "encoder_resolution", encoder_resolution, true);
+  check(e, prefix + "slip_variance_rate", slip_variance_rate, true);
+  return e;
+}
+
+Odometry::Odometry(const OdometryParameters& params)
+    : params_(params),
+      T_VW_(T_VW(params.geometry)),
+      sigma_q2_(params.encoder_resolution * params.encoder_resolution / 12.0),
+      window_ns_(std::llround(params.velocity_window / kNanosecond)),
+      P_(Eigen::Matrix3d::Zero()) {}
+
+const Odometry::WindowSample& Odometry::windowAt(std::size_t i) const {
+  return window_[(window_begin_ + i) % kWindowCapacity];
+}
+
+void Odometry::setBaseline(int64_t stamp_ns) {
+  has_baseline_ = true;
+  stamp_ns_ = stamp_ns;
+  s_total_ = 0.0;
+  theta_total_ = 0.0;
+  window_begin_ = 0;
+  window_size_ = 1;
+  window_[0] = WindowSample{stamp_ns, 0.0, 0.0};
+  linear_ = 0.0;
+  angular_ = 0.0;
+  P_ += readingCovariance(heading_);  // error of the baseline reading
+}
+
+void Odometry::clearBaseline() {
+  has_baseline_ = false;
+  window_size_ = 0;
+  linear_ = 0.0;
+  angular_ = 0.0;
+}
+
+void Odometry::resetPose(double x, double y, double heading) {
+  x_ = x;
+  y_ = y;
+  heading_ = wrapAngle(heading);
+  // The pose is now known exactly relative to the current reading, whose error stays.
+  P_ = has_baseline_ ? readingCovariance(heading_) : Eigen::Matrix3d::Zero();
+}
+
+OdometryStatus Odometry::update(double dphi_D, double dphi_E, int64_t stamp_ns) {
+  if (!std::isfinite(dphi_D) || !std::isfinite(dphi_E)) return OdometryStatus::kNonFiniteInput;
+  if (!has_baseline_) {
+    setBaseline(stamp_ns);
+    return OdometryStatus::kBaselineSet;
+  }
+  // [Δs Δθ]ᵀ = ᵛT_W·[Δφ_D Δφ_E]ᵀ.
+  const double ds = T_VW_(0, 0) * dphi_D + T_VW_(0, 1) * dphi_E;
+  const double dtheta = T_VW_(1, 0) * dphi_D + T_VW_(1, 1) * dphi_E;
+  integratePose(ds, dtheta, dphi_D, dphi_E);
+  s_total_ += ds;
+  theta_total_ += dtheta;
+  if (stamp_ns <= stamp_ns_) {
+    // No time to divide by: the displacement joins the newest window sample.
+    WindowSample& newest = window_[(window_begin_ + window_size_ - 1) % kWindowCapacity];
+    newest.s = s_total_;
+    newest.theta = theta_total_;
+    return OdometryStatus::kNonIncreasingStamp;
+  }
+  stamp_ns_ = stamp_ns;
+  pushWindowSample(stamp_ns);
+  return OdometryStatus::kUpdated;
+}
+
+void Odometry::integratePose(double ds, double dtheta, double dphi_D, double dphi_E) {
+  const double h = 0.5 * dtheta;
+  double sinc, dsinc;
+  sincAndDerivative(h, sinc, dsinc);
+  const double alpha = heading_ + h;  // mean heading over the arc
+  const double c = std::cos(alpha), s = std::sin(alpha);
+  const double dx = ds * c * sinc, dy = ds * s * sinc;
+
+  // P ← F·P·Fᵀ + G·Q·Gᵀ with F = I + [−dy, dx, 0]ᵀ·e_θᵀ and G = [∂q⁺/∂Δs ∂q⁺/∂Δθ]·ᵛT_W.
+  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+  F(0, 2) = -dy;
+  F(1, 2) = dx;
+  Eigen::Matrix<double, 3, 2> dq_dsdtheta;
+  dq_dsdtheta << c * sinc, 0.5 * ds * (-s * sinc + c * dsinc),
+                 s * sinc, 0.5 * ds * (c * sinc + s * dsinc),
+                 0.0, 1.0;
+  const Eigen::Matrix<double, 3, 2> G = dq_dsdtheta * T_VW_;
+  const double k = params_.slip_variance_rate;
+  const Eigen::Vector2d Q(k * std::abs(dphi_D), k * std::abs(dphi_E));
+  P_ = F * P_ * F.transpose() + G * Q.asDiagonal() * G.transpose();
+
+  x_ += dx;
+  y_ += dy;
+  heading_ = wrapAngle(heading_ + dtheta);
+}
+
+void Odometry::pushWindowSample(int64_t stamp_ns) {
+  if (window_size_ == kWindowCapacity) {  // full: the oldest sample drops out
+    window_begin_ = (window_begin_ + 1) % kWindowCapacity;
+    --window_size_;
+  }
+  window_[(window_begin_ + window_size_) % kWindowCapacity] =
+      WindowSample{stamp_ns, s_total_, theta_total_};
+  ++window_size_;
+  // Keep the oldest sample not older than t_now − window, and always the previous one.
+  const int64_t oldest_allowed = stamp_ns - window_ns_;
+  while (window_size_ > 2 && windowAt(0).stamp_ns < oldest_allowed) {
+    window_begin_ = (window_begin_ + 1) % kWindowCapacity;
+    --window_size_;
+  }
+  const WindowSample& oldest = windowAt(0);
+  const double span = static_cast<double>(stamp_ns - oldest.stamp_ns) * kNanosecond;
+  linear_ = (s_total_ - oldest.s) / span;
+  angular_ = (theta_total_ - oldest.theta) / span;
+}
+
+double Odometry::twistDelay() const {
+  if (window_size_ < 2) return 0.0;
+  return 0.5 * static_cast<double>(stamp_ns_ - windowAt(0).stamp_ns) * kNanosecond;
+}
+
+Eigen::Matrix3d Odometry::readingCovariance(double heading) const {
+  const Eigen::Matrix<double, 3, 2> G0 = T_qV(heading) * T_VW_;
+  return sigma_q2_ * G0 * G0.transpose();
+}
+
+Eigen::Matrix3d Odometry::poseCovariance() const {
+  if (!has_baseline_) return P_;
+  return P_ + readingCovariance(heading_);
+}
+
+Eigen::Matrix2d Odometry::twistCovariance() const {
+  if (window_size_ < 2) return Eigen::Matrix2d::Zero();
+  const WindowSample& oldest = windowAt(0);
+  const double span = static_cast<double>(stamp_ns_ - oldest.stamp_ns) * kNanosecond;
+  // Wheel angles travelled over the window: [ΔΦ_D ΔΦ_E]ᵀ = ᵂT_V·[Δs Δθ]ᵀ.
+  const Eigen::Vector2d dPhi =
+      T_VW_.inverse() * Eigen::Vector2d(s_total_ - oldest.s, theta_total_ - oldest.theta);
+  const double k = params_.slip_variance_rate;
+  const Eigen::Vector2d Q(2.0 * sigma_q2_ + k * std::abs(dPhi(0)),
+                          2.0 * sigma_q2_ + k * std::abs(dPhi(1)));
+  return T_VW_ * Q.asDiagonal() * T_VW_.transpose() / (span * span);
+}
+
+}  // namespace diff_drive_can

@@ -1,0 +1,487 @@
+// SocketCan on a real vcan0 (scripts/with-vcan provides one): opening and its errors, kernel
+// filters, receive stamps, error frames → states, recovery, the interface going down and
+// coming back, non-blocking I/O. The peer is a plain raw socket on the same interface.
+#include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "diff_drive_can/socketcan.h"
+
+using namespace diff_drive_can;
+
+namespace {
+
+constexpr const char* kIface = "vcan0";
+constexpr const char* kNoVcan =
+    "vcan0 does not exist. These tests need a virtual CAN bus: run them through "
+    "scripts/with-vcan -- <test binary> (boots user-mode Linux where the kernel has no CAN), "
+    "or as root: ip link add dev vcan0 type vcan && ip link set up vcan0";
+constexpr int kDeliveryTimeoutMs = 1000;  ///< a frame on vcan arrives within this, or never
+constexpr int kQuietMs = 50;              ///< silence after which "nothing more arrives"
+constexpr int64_t kStampSlackNs = 1000000;  ///< kernel stamp vs clock_gettime granularity [ns]
+
+/// The other end of the bus: a plain raw socket that also writes error-flagged frames.
+class RawPeer {
+ public:
+  explicit RawPeer(const char* ifname) {
+    fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+    sockaddr_can address{};
+    address.can_family = AF_CAN;
+    address.can_ifindex = static_cast<int>(if_nametoindex(ifname));
+    if (fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~RawPeer() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return fd_ >= 0; }
+
+  bool write(uint32_t can_id, std::vector<uint8_t> data) {
+    can_frame f{};
+    f.can_id = can_id;
+    f.len = static_cast<uint8_t>(data.size());
+    std::memcpy(f.data, data.data(), data.size());
+    return ::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f);
+  }
+  bool writeError(uint32_t error_class, std::vector<uint8_t> data = {}) {
+    data.resize(CAN_ERR_DLC, 0);
+    return write(CAN_ERR_FLAG | error_class, data);
+  }
+  /// Frames that arrive until kQuietMs pass without one (a link-down error is skipped).
+  std::vector<can_frame> drain() {
+    std::vector<can_frame> frames;
+    for (;;) {
+      pollfd p{fd_, POLLIN, 0};
+      if (poll(&p, 1, kQuietMs) <= 0) return frames;
+      can_frame f{};
+      if (::read(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f)) frames.push_back(f);
+    }
+  }
+
+ private:
+  int fd_ = -1;
+};
+
+/// Waits up to timeout_ms for the socket to be readable, then receives once.
+ReceiveResult receiveWithin(SocketCan& can, CanFrame& frame, int64_t& stamp_ns,
+                            int timeout_ms = kDeliveryTimeoutMs) {
+  pollfd p{can.fd(), POLLIN, 0};
+  poll(&p, 1, timeout_ms);
+  return can.receive(frame, stamp_ns);
+}
+
+SocketCanConfig vcanConfig(std::vector<uint32_t> rx_ids = {}) {
+  SocketCanConfig config;
+  config.interface = kIface;
+  config.rx_ids = std::move(rx_ids);
+  return config;
+}
+
+CanFrame dataFrame(uint32_t id, std::vector<uint8_t> data) {
+  CanFrame f;
+  f.id = id;
+  f.dlc = static_cast<uint8_t>(data.size());
+  for (std::size_t i = 0; i < data.size(); ++i) f.data[i] = data[i];
+  return f;
+}
+
+bool setLink(const char* state) {
+  const std::string command = std::string("ip link set ") + kIface + " " + state;
+  return std::system(command.c_str()) == 0;
+}
+
+/// Brings vcan0 back up however the test ends.
+struct LinkUpGuard {
+  ~LinkUpGuard() { setLink("up"); }
+};
+
+class SocketCanOnVcan : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_NE(if_nametoindex(kIface), 0u) << kNoVcan; }
+};
+
+}  // namespace
+
+TEST(SocketCanConfig, ValidateNamesTheParameter) {
+  EXPECT_TRUE(SocketCanConfig().validate().empty());
+  SocketCanConfig c;
+  c.interface = "";
+  ASSERT_EQ(c.validate().size(), 1u);
+  EXPECT_NE(c.validate()[0].find("interface"), std::string::npos);
+  c.interface = "a_name_of_16_chr";
+  ASSERT_EQ(c.validate().size(), 1u);
+  EXPECT_NE(c.validate()[0].find("interface"), std::string::npos);
+  c = SocketCanConfig();
+  c.rx_ids = {0x181, 0x800};
+  ASSERT_EQ(c.validate().size(), 1u);
+  EXPECT_NE(c.validate()[0].find("rx_ids: 0x800"), std::string::npos);
+  c = SocketCanConfig();
+  c.error_mask = 0x20000000;
+  ASSERT_EQ(c.validate().size(), 1u);
+  EXPECT_NE(c.validate()[0].find("error_mask"), std::string::npos);
+}
+
+TEST(SocketCan, ClosedSocketRefusesEverything) {
+  SocketCan can;
+  EXPECT_EQ(can.state(), CanState::closed);
+  EXPECT_EQ(can.fd(), -1);
+  EXPECT_EQ(can.send(dataFrame(0x123, {1})), SendResult::not_ready);
+  CanFrame f;
+  int64_t stamp = 0;
+  EXPECT_EQ(can.receive(f, stamp), ReceiveResult::failed);
+  EXPECT_EQ(can.status().tx_not_ready, 1u);
+}
+
+TEST(SocketCan, MissingInterfaceIsInterfaceDownWithEnodevNamingIt) {
+  SocketCan can;
+  SocketCanConfig config;
+  config.interface = "vcan_missing";
+  EXPECT_FALSE(can.open(config));
+  const SocketCanStatus s = can.status();
+  EXPECT_EQ(s.state, CanState::interface_down);
+  EXPECT_EQ(s.error_code, ENODEV);
+  EXPECT_NE(std::string(s.message).find("vcan_missing"), std::string::npos) << s.message;
+  EXPECT_NE(std::string(s.message).find("no such CAN interface"), std::string::npos) << s.message;
+  EXPECT_EQ(can.fd(), -1);
+  EXPECT_EQ(can.checkLink(), LinkState::missing);
+  EXPECT_EQ(can.send(dataFrame(0x123, {1})), SendResult::not_ready);
+  EXPECT_FALSE(can.recover());
+  EXPECT_EQ(can.status().error_code, ENODEV);
+}
+
+TEST(SocketCan, TooLongOrEmptyNameIsRejectedBeforeAnySyscall) {
+  SocketCan can;
+  SocketCanConfig config;
+  config.interface = "this_name_is_far_too_long_for_ifnamsiz";
+  EXPECT_FALSE(can.open(config));
+  EXPECT_EQ(can.status().state, CanState::closed);
+  EXPECT_EQ(can.status().error_code, ENAMETOOLONG);
+  EXPECT_NE(std::string(can.status().message).find("longer than 15"), std::string::npos);
+  EXPECT_NE(std::string(can.status().message).find("this_name_is_far"), std::string::npos);
+  EXPECT_EQ(can.fd(), -1);
+  EXPECT_FALSE(can.recover());
+  EXPECT_EQ(can.checkLink(), LinkState::missing);
+
+  config.interface = "";
+  EXPECT_FALSE(can.open(config));
+  EXPECT_EQ(can.status().error_code, EINVAL);
+}
+
+TEST_F(SocketCanOnVcan, OpensReadyAndNonBlockingReceiveWouldBlock) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_EQ(can.status().error_code, 0);
+  EXPECT_GE(can.fd(), 0);
+  EXPECT_EQ(can.checkLink(), LinkState::up);
+  CanFrame f;
+  int64_t stamp = 0;
+  const int64_t t0 = realtimeNs();
+  EXPECT_EQ(can.receive(f, stamp), ReceiveResult::would_block);
+  EXPECT_LT(realtimeNs() - t0, 100000000) << "receive() must not block";
+}
+
+TEST_F(SocketCanOnVcan, KernelFilterDeliversOnlyListedStandardDataFrames) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x181, 0x701}))) << can.status().message;
+  RawPeer peer(kIface);
+  ASSERT_TRUE(peer.ok());
+  ASSERT_TRUE(peer.write(0x123, {1, 2}));
+  ASSERT_TRUE(peer.write(0x181, {0xAA, 0xBB, 0xCC}));
+  ASSERT_TRUE(peer.write(0x182, {3}));
+  ASSERT_TRUE(peer.write(0x181 | CAN_EFF_FLAG, {4}));  // extended id 0x00000181
+  ASSERT_TRUE(peer.write(0x181 | CAN_RTR_FLAG, {}));   // remote request
+  ASSERT_TRUE(peer.write(0x701, {5, 6, 7, 8}));
+
+  CanFrame f;
+  int64_t stamp = 0;
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::frame);
+  EXPECT_EQ(f.id, 0x181u);
+  ASSERT_EQ(f.dlc, 3);
+  EXPECT_EQ(f.data[0], 0xAA);
+  EXPECT_EQ(f.data[2], 0xCC);
+  EXPECT_EQ(f.data[3], 0) << "bytes beyond the dlc are zero";
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::frame);
+  EXPECT_EQ(f.id, 0x701u);
+  EXPECT_EQ(f.dlc, 4);
+  EXPECT_EQ(receiveWithin(can, f, stamp, kQuietMs), ReceiveResult::would_block);
+  EXPECT_EQ(can.status().rx_frames, 2u);
+  EXPECT_EQ(can.status().rx_ignored, 0u) << "the kernel filter, not this layer, drops them";
+}
+
+TEST_F(SocketCanOnVcan, EmptyIdListReceivesEveryStandardDataFrameOnly) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig())) << can.status().message;
+  RawPeer peer(kIface);
+  ASSERT_TRUE(peer.write(0x123 | CAN_EFF_FLAG, {1}));
+  ASSERT_TRUE(peer.write(0x7FF, {}));
+  ASSERT_TRUE(peer.write(0x001, {9}));
+  CanFrame f;
+  int64_t stamp = 0;
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::frame);
+  EXPECT_EQ(f.id, 0x7FFu);
+  EXPECT_EQ(f.dlc, 0);
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::frame);
+  EXPECT_EQ(f.id, 0x001u);
+  EXPECT_EQ(receiveWithin(can, f, stamp, kQuietMs), ReceiveResult::would_block);
+}
+
+TEST_F(SocketCanOnVcan, KernelReceiveStampIsRealtimeBetweenWriteAndRead) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x181}))) << can.status().message;
+  RawPeer peer(kIface);
+  for (int i = 0; i < 5; ++i) {
+    const int64_t before = realtimeNs();
+    ASSERT_TRUE(peer.write(0x181, {static_cast<uint8_t>(i)}));
+    CanFrame f;
+    int64_t stamp = 0;
+    ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::frame);
+    const int64_t after = realtimeNs();
+    EXPECT_GE(stamp, before - kStampSlackNs);
+    EXPECT_LE(stamp, after + kStampSlackNs);
+  }
+  EXPECT_EQ(can.status().rx_unstamped, 0u) << "every frame carries SCM_TIMESTAMPNS";
+}
+
+TEST_F(SocketCanOnVcan, SentFrameReachesThePeerUnchanged) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  RawPeer peer(kIface);
+  ASSERT_EQ(can.send(dataFrame(0x201, {0xDC, 0x05, 0x01, 0x00})), SendResult::sent);
+  const std::vector<can_frame> got = peer.drain();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].can_id, 0x201u);
+  ASSERT_EQ(got[0].len, 4);
+  EXPECT_EQ(got[0].data[0], 0xDC);
+  EXPECT_EQ(got[0].data[3], 0x00);
+  EXPECT_EQ(can.status().tx_frames, 1u);
+  CanFrame bad;
+  bad.id = 0x800;
+  EXPECT_EQ(can.send(bad), SendResult::failed);
+  EXPECT_EQ(can.state(), CanState::ready) << "an invalid frame does not touch the socket";
+}
+
+TEST_F(SocketCanOnVcan, BusOffErrorFrameRefusesSendsUntilRecover) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  RawPeer peer(kIface);
+  ASSERT_TRUE(peer.writeError(CAN_ERR_BUSOFF));
+  CanFrame f;
+  int64_t stamp = 0;
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  EXPECT_EQ(f.id, static_cast<uint32_t>(CAN_ERR_BUSOFF));
+  SocketCanStatus s = can.status();
+  EXPECT_EQ(s.state, CanState::bus_off);
+  EXPECT_EQ(s.bus_off_count, 1u);
+  EXPECT_EQ(s.error_frames, 1u);
+  EXPECT_NE(std::string(s.message).find("bus-off"), std::string::npos) << s.message;
+  EXPECT_EQ(can.send(dataFrame(0x201, {1})), SendResult::not_ready);
+  EXPECT_TRUE(peer.drain().empty());
+
+  EXPECT_TRUE(can.recover()) << can.status().message;
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_EQ(can.status().bus_off_count, 1u) << "counters survive recover()";
+  EXPECT_EQ(can.send(dataFrame(0x201, {1})), SendResult::sent);
+}
+
+TEST_F(SocketCanOnVcan, RestartedErrorFrameEndsBusOff) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  RawPeer peer(kIface);
+  CanFrame f;
+  int64_t stamp = 0;
+  ASSERT_TRUE(peer.writeError(CAN_ERR_BUSOFF));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  ASSERT_EQ(can.state(), CanState::bus_off);
+  ASSERT_TRUE(peer.writeError(CAN_ERR_RESTARTED));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_EQ(can.status().error_classes_seen,
+            static_cast<uint32_t>(CAN_ERR_BUSOFF | CAN_ERR_RESTARTED));
+}
+
+TEST_F(SocketCanOnVcan, ControllerPassiveWarningAndActiveStates) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  RawPeer peer(kIface);
+  CanFrame f;
+  int64_t stamp = 0;
+  // data[1] = CAN_ERR_CRTL_RX_PASSIVE; data[6], data[7] = TEC 40, REC 130 (CAN_ERR_CNT).
+  ASSERT_TRUE(peer.writeError(CAN_ERR_CRTL | CAN_ERR_CNT,
+                              {0, CAN_ERR_CRTL_RX_PASSIVE, 0, 0, 0, 0, 40, 130}));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  SocketCanStatus s = can.status();
+  EXPECT_EQ(s.state, CanState::error_passive);
+  EXPECT_EQ(s.last_controller_error, CAN_ERR_CRTL_RX_PASSIVE);
+  EXPECT_EQ(s.tx_error_counter, 40);
+  EXPECT_EQ(s.rx_error_counter, 130);
+  EXPECT_TRUE(s.sendable());
+  EXPECT_EQ(can.send(dataFrame(0x201, {1})), SendResult::sent) << "error-passive still sends";
+
+  ASSERT_TRUE(peer.writeError(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_RX_WARNING}));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_TRUE(can.status().error_warning);
+
+  ASSERT_TRUE(peer.writeError(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_TX_PASSIVE}));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  EXPECT_EQ(can.state(), CanState::error_passive);
+  ASSERT_TRUE(peer.writeError(CAN_ERR_CRTL, {0, CAN_ERR_CRTL_ACTIVE}));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_FALSE(can.status().error_warning);
+  EXPECT_EQ(can.status().error_frames, 4u);
+}
+
+TEST_F(SocketCanOnVcan, ReportedErrorClassesAreCountedWithoutStateChange) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  RawPeer peer(kIface);
+  CanFrame f;
+  int64_t stamp = 0;
+  for (uint32_t error_class : {CAN_ERR_TX_TIMEOUT, CAN_ERR_LOSTARB, CAN_ERR_ACK, CAN_ERR_PROT,
+                               CAN_ERR_BUSERROR, CAN_ERR_TRX}) {
+    ASSERT_TRUE(peer.writeError(error_class));
+    ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::error_frame);
+    EXPECT_EQ(can.status().last_error_class, error_class);
+    EXPECT_EQ(can.state(), CanState::ready);
+  }
+  EXPECT_EQ(can.status().error_frames, 6u);
+  EXPECT_EQ(can.status().bus_off_count, 0u);
+}
+
+TEST_F(SocketCanOnVcan, ErrorMaskSelectsTheErrorFramesReceived) {
+  SocketCan none, busoff_only;
+  SocketCanConfig config = vcanConfig({0x7F0});
+  config.error_mask = 0;
+  ASSERT_TRUE(none.open(config));
+  config.error_mask = CAN_ERR_BUSOFF;
+  ASSERT_TRUE(busoff_only.open(config));
+  RawPeer peer(kIface);
+  ASSERT_TRUE(peer.writeError(CAN_ERR_ACK));
+  ASSERT_TRUE(peer.writeError(CAN_ERR_BUSOFF));
+  CanFrame f;
+  int64_t stamp = 0;
+  ASSERT_EQ(receiveWithin(busoff_only, f, stamp), ReceiveResult::error_frame);
+  EXPECT_EQ(f.id, static_cast<uint32_t>(CAN_ERR_BUSOFF));
+  EXPECT_EQ(receiveWithin(busoff_only, f, stamp, kQuietMs), ReceiveResult::would_block);
+  EXPECT_EQ(receiveWithin(none, f, stamp, kQuietMs), ReceiveResult::would_block);
+  EXPECT_EQ(none.state(), CanState::ready);
+}
+
+TEST_F(SocketCanOnVcan, RecoverDropsFramesQueuedInTheOldSocket) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x181}))) << can.status().message;
+  RawPeer peer(kIface);
+  for (uint8_t i = 0; i < 3; ++i) ASSERT_TRUE(peer.write(0x181, {i}));
+  pollfd p{can.fd(), POLLIN, 0};
+  ASSERT_EQ(poll(&p, 1, kDeliveryTimeoutMs), 1) << "the stale frames are queued";
+  ASSERT_TRUE(can.recover());
+  CanFrame f;
+  int64_t stamp = 0;
+  EXPECT_EQ(receiveWithin(can, f, stamp, kQuietMs), ReceiveResult::would_block);
+  ASSERT_TRUE(peer.write(0x181, {42}));
+  ASSERT_EQ(receiveWithin(can, f, stamp), ReceiveResult::frame);
+  EXPECT_EQ(f.data[0], 42);
+}
+
+TEST_F(SocketCanOnVcan, InterfaceDownRefusesSendsAndRecoveryDeliversNothingStale) {
+  LinkUpGuard guard;
+  SocketCan can, idle;
+  ASSERT_TRUE(can.open(vcanConfig({0x181}))) << can.status().message;
+  ASSERT_TRUE(idle.open(vcanConfig({0x181}))) << idle.status().message;
+  RawPeer peer(kIface);
+  ASSERT_EQ(can.send(dataFrame(0x201, {1})), SendResult::sent);
+  ASSERT_EQ(peer.drain().size(), 1u);
+  ASSERT_TRUE(peer.write(0x181, {0xEE}));  // queued in `can`, never read before recovery
+
+  ASSERT_TRUE(setLink("down"));
+  EXPECT_EQ(can.send(dataFrame(0x201, {2})), SendResult::not_ready);
+  SocketCanStatus s = can.status();
+  EXPECT_EQ(s.state, CanState::interface_down);
+  EXPECT_EQ(s.error_code, ENETDOWN);
+  EXPECT_NE(std::string(s.message).find(kIface), std::string::npos) << s.message;
+  EXPECT_EQ(can.fd(), -1) << "a failed syscall closes the socket";
+  EXPECT_EQ(can.send(dataFrame(0x201, {3})), SendResult::not_ready);
+  EXPECT_EQ(can.checkLink(), LinkState::down);
+  EXPECT_FALSE(can.recover());
+  EXPECT_EQ(can.status().error_code, ENETDOWN) << "open() checks IFF_UP (bind() does not)";
+
+  // The idle socket learns it from recvmsg() (the kernel reports ENETDOWN once).
+  CanFrame f;
+  int64_t stamp = 0;
+  EXPECT_EQ(idle.receive(f, stamp), ReceiveResult::failed);
+  EXPECT_EQ(idle.state(), CanState::interface_down);
+  // ... and a periodic checkLink() notices it without any traffic.
+  SocketCan watcher;
+  ASSERT_TRUE(setLink("up"));
+  ASSERT_TRUE(watcher.open(vcanConfig({0x181})));
+  ASSERT_TRUE(setLink("down"));
+  EXPECT_EQ(watcher.checkLink(), LinkState::down);
+  EXPECT_EQ(watcher.state(), CanState::interface_down);
+  EXPECT_EQ(watcher.fd(), -1);
+
+  ASSERT_TRUE(setLink("up"));
+  EXPECT_EQ(can.checkLink(), LinkState::up);
+  ASSERT_TRUE(can.recover()) << can.status().message;
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_EQ(receiveWithin(can, f, stamp, kQuietMs), ReceiveResult::would_block)
+      << "the frame queued before the outage is gone with the old socket";
+  for (const can_frame& g : peer.drain()) {
+    ADD_FAILURE() << "stale frame 0x" << std::hex << g.can_id << " delivered after recovery";
+  }
+  ASSERT_EQ(can.send(dataFrame(0x201, {4})), SendResult::sent);
+  const std::vector<can_frame> got = peer.drain();
+  ASSERT_EQ(got.size(), 1u);
+  EXPECT_EQ(got[0].data[0], 4);
+  EXPECT_EQ(can.status().tx_frames, 2u);
+  EXPECT_EQ(can.status().tx_not_ready, 2u);
+}
+
+// Observation: vcan transmits synchronously (no qdisc, the loopback is done in the send
+// call), so ENOBUFS / EAGAIN are not expected even with the smallest SO_SNDBUF and nobody
+// reading. Whatever happens, send() never blocks and never leaves the ready state.
+TEST_F(SocketCanOnVcan, BlastWithTinySendBufferNeverBlocksNorFails) {
+  SocketCan can;
+  SocketCanConfig config = vcanConfig({0x7F0});
+  config.send_buffer_bytes = 1;  // the kernel raises it to its minimum (≈ 4.6 kB)
+  ASSERT_TRUE(can.open(config)) << can.status().message;
+  SocketCan unread_receiver;
+  ASSERT_TRUE(unread_receiver.open(vcanConfig({0x123})));
+  constexpr int kFrames = 10000;
+  const CanFrame frame = dataFrame(0x123, {1, 2, 3, 4, 5, 6, 7, 8});
+  int sent = 0, queue_full = 0, other = 0;
+  const int64_t t0 = realtimeNs();
+  for (int i = 0; i < kFrames; ++i) {
+    switch (can.send(frame)) {
+      case SendResult::sent: ++sent; break;
+      case SendResult::queue_full: ++queue_full; break;
+      default: ++other; break;
+    }
+  }
+  const double elapsed_s = static_cast<double>(realtimeNs() - t0) * 1e-9;
+  std::cout << "[ observation ] " << kFrames << " frames, SO_SNDBUF minimum, unread receiver: "
+            << sent << " sent, " << queue_full << " queue_full (ENOBUFS/EAGAIN) in "
+            << elapsed_s << " s" << std::endl;
+  RecordProperty("sent", sent);
+  RecordProperty("queue_full", queue_full);
+  EXPECT_EQ(other, 0);
+  EXPECT_EQ(can.state(), CanState::ready);
+  EXPECT_EQ(can.status().tx_frames + can.status().tx_queue_full,
+            static_cast<uint64_t>(kFrames));
+}
