@@ -7,3 +7,5 @@ float64 current         # armature current [A]
 uint8 status            # controller status bits (doc/can_protocol.md)
 uint8 counter           # feedback rolling counter
 bool online             # heartbeat and feedback fresh
+bool baseline           # first sample after start or after the controller returned: odometry
+                        # only sets its baseline from it (no pose jump)

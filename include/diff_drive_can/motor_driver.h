@@ -19,14 +19,17 @@
 namespace diff_drive_can {
 
 struct MotorDriverConfig {
-  std::string interface = "can0";     ///< SocketCAN interface, 1..15 characters
-  uint8_t right_node_id = 1;          ///< node id of the right wheel's (D) controller, 1..127
-  uint8_t left_node_id = 2;           ///< node id of the left wheel's (E) controller, 1..127
-  double heartbeat_timeout = 0.35;    ///< [s] a controller without heartbeat longer is offline
-  double feedback_timeout = 0.1;      ///< [s] a wheel without feedback longer is offline
-  int max_frames_per_call = 128;      ///< [frames] bound on the reads of one processIncoming()
+  std::string interface = "can0";         ///< SocketCAN interface, 1..15 characters
+  uint8_t right_node_id = 1;              ///< node id of the right wheel's (D) controller, 1..127
+  uint8_t left_node_id = 2;               ///< node id of the left wheel's (E) controller, 1..127
+  double heartbeat_timeout = 0.35;        ///< [s] a controller without heartbeat longer is offline
+  double feedback_timeout = 0.1;          ///< [s] a wheel without feedback longer is offline
+  int max_frames_per_call = 128;          ///< [frames] bound on the reads of one processIncoming()
   uint32_t error_mask = can_error::kAll;  ///< error frames to receive (CAN_RAW_ERR_FILTER)
-  int send_buffer_bytes = 0;          ///< SO_SNDBUF [bytes]; 0: kernel default
+  /// SO_SNDBUF request [bytes]; the default asks for the kernel's minimum (≈ 6 frames in
+  /// flight, 3 command cycles), so a stalled bus holds no backlog of stale commands: further
+  /// sends return queue_full. 0: kernel default (hundreds of frames).
+  int send_buffer_bytes = kSmallestSendBuffer;
 
   /// One message per invalid parameter, naming it; empty when valid.
   std::vector<std::string> validate() const;
@@ -36,7 +39,7 @@ struct MotorDriverConfig {
 struct WheelChannelState {
   uint8_t node_id = 0;
   // Latest feedback sample.
-  bool has_sample = false;       ///< a feedback frame was received since open()
+  bool has_sample = false;  ///< a feedback frame was received since open()
   /// Odometry sets its baseline from the latest sample and integrates nothing; nor does
   /// position_ticks move. A sample is a baseline when it is the first (since open()), the
   /// first after a pause longer than feedback_timeout or after the stamps went backwards,
@@ -45,13 +48,13 @@ struct WheelChannelState {
   /// controller offline, or after a heartbeat reported ControllerState::boot (the
   /// controller restarted its count).
   bool baseline = false;
-  int32_t ticks = 0;             ///< raw encoder count [tick], wraps modulo 2^32
-  int64_t position_ticks = 0;    ///< unwrapped count [tick]: first raw count + Σ tickDelta
-  int64_t stamp_ns = 0;          ///< kernel receive stamp [ns, realtime]
-  double current = 0.0;          ///< armature current [A]
-  uint8_t status = 0;            ///< protocol::kStatus* bits
-  uint8_t counter = 0;           ///< rolling frame counter
-  uint64_t sequence = 0;         ///< +1 per accepted sample; tells a caller a sample is new
+  int32_t ticks = 0;           ///< raw encoder count [tick], wraps modulo 2^32
+  int64_t position_ticks = 0;  ///< unwrapped count [tick]: first raw count + Σ tickDelta
+  int64_t stamp_ns = 0;        ///< kernel receive stamp [ns, realtime]
+  double current = 0.0;        ///< armature current [A]
+  uint8_t status = 0;          ///< protocol::kStatus* bits
+  uint8_t counter = 0;         ///< rolling frame counter
+  uint64_t sequence = 0;       ///< +1 per accepted sample; tells a caller a sample is new
   // The sample before it (valid when has_previous; never across a baseline).
   bool has_previous = false;
   int64_t previous_position_ticks = 0;  ///< [tick]
@@ -59,15 +62,15 @@ struct WheelChannelState {
   // Latest heartbeat.
   bool has_heartbeat = false;
   protocol::Heartbeat heartbeat;
-  int64_t heartbeat_stamp_ns = 0;       ///< [ns, realtime]
+  int64_t heartbeat_stamp_ns = 0;  ///< [ns, realtime]
   // Counters.
   uint64_t feedback_frames = 0;
   uint64_t heartbeat_frames = 0;
-  uint64_t lost_feedback_frames = 0;    ///< Σ counterGap between consecutive samples
+  uint64_t lost_feedback_frames = 0;       ///< Σ counterGap between consecutive samples
   uint64_t duplicate_feedback_frames = 0;  ///< same counter as the previous sample: dropped
-  uint64_t malformed_frames = 0;        ///< this node's feedback/heartbeat that did not decode
-  uint64_t baselines = 0;               ///< samples flagged baseline
-  uint64_t offline_events = 0;          ///< online → offline transitions seen by processIncoming
+  uint64_t malformed_frames = 0;           ///< this node's feedback/heartbeat that did not decode
+  uint64_t baselines = 0;                  ///< samples flagged baseline
+  uint64_t offline_events = 0;  ///< online → offline transitions seen by processIncoming
   // The timeouts of the configuration, for online().
   int64_t heartbeat_timeout_ns = 0;
   int64_t feedback_timeout_ns = 0;
@@ -130,8 +133,7 @@ class MotorDriver {
   /// does not encode (NaN, |E| > kMaxCommandVoltage) sends neither frame: the controllers'
   /// watchdog brakes, or send sendVoltages(0, 0, false, now) to stop at once. A counter
   /// advances only when its frame was sent, so the counters on the bus are consecutive.
-  CommandSendResult sendVoltages(double e_right_V, double e_left_V, bool enable,
-                                 int64_t now_ns);
+  CommandSendResult sendVoltages(double e_right_V, double e_left_V, bool enable, int64_t now_ns);
 
   WheelChannelState right() const { return right_; }
   WheelChannelState left() const { return left_; }

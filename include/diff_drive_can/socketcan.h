@@ -14,11 +14,14 @@
 // Clock: receive stamps are the kernel's CLOCK_REALTIME stamps (SO_TIMESTAMPNS) in ns since
 // the Unix epoch; compare them with realtimeNs(), never with CLOCK_MONOTONIC.
 //
-// Stale frames: this layer keeps no queue of its own. recover() closes the socket and opens
-// a new one, which discards every frame still waiting in the old socket's receive queue;
-// frames that send() could not hand to the kernel were refused (not_ready / queue_full) and
-// are not retried. Frames the device already queued are dropped by the kernel when the
-// link goes down (qdisc reset on ifdown / carrier loss).
+// Stale frames: this layer keeps no queue of its own, and frames send() could not hand to
+// the kernel (not_ready / queue_full) are never retried. recover() closes the socket and
+// opens a new one, which discards every frame still waiting in the old socket's receive
+// queue. Frames already handed to the device's queue (qdisc) are NOT dropped by closing
+// the socket; the kernel drops them when the link goes down (ifdown resets the qdisc, as
+// tested on vcan; carrier loss on bus-off deactivates it the same way). A small
+// send_buffer_bytes (kSmallestSendBuffer) bounds how many a stalled device can hold from
+// this socket: send() returns queue_full beyond it.
 #pragma once
 
 #include <cstdint>
@@ -32,26 +35,26 @@ namespace diff_drive_can {
 
 /// Error classes of an error frame (the CAN_ERR_* bits of <linux/can/error.h>).
 namespace can_error {
-constexpr uint32_t kTxTimeout = 0x001;       ///< TX timeout (by netdevice driver)
-constexpr uint32_t kLostArbitration = 0x002; ///< lost arbitration, bit number in data[0]
-constexpr uint32_t kController = 0x004;      ///< controller problems, details in data[1]
-constexpr uint32_t kProtocol = 0x008;        ///< protocol violation, data[2..3]
-constexpr uint32_t kTransceiver = 0x010;     ///< transceiver status, data[4]
-constexpr uint32_t kNoAck = 0x020;           ///< no acknowledge on transmission
-constexpr uint32_t kBusOff = 0x040;          ///< bus-off
-constexpr uint32_t kBusError = 0x080;        ///< bus error (may flood)
-constexpr uint32_t kRestarted = 0x100;       ///< controller restarted after bus-off
-constexpr uint32_t kCounters = 0x200;        ///< TX/RX error counters in data[6] / data[7]
-constexpr uint32_t kAll = 0x1FFFFFFF;        ///< every class (CAN_ERR_MASK)
+constexpr uint32_t kTxTimeout = 0x001;        ///< TX timeout (by netdevice driver)
+constexpr uint32_t kLostArbitration = 0x002;  ///< lost arbitration, bit number in data[0]
+constexpr uint32_t kController = 0x004;       ///< controller problems, details in data[1]
+constexpr uint32_t kProtocol = 0x008;         ///< protocol violation, data[2..3]
+constexpr uint32_t kTransceiver = 0x010;      ///< transceiver status, data[4]
+constexpr uint32_t kNoAck = 0x020;            ///< no acknowledge on transmission
+constexpr uint32_t kBusOff = 0x040;           ///< bus-off
+constexpr uint32_t kBusError = 0x080;         ///< bus error (may flood)
+constexpr uint32_t kRestarted = 0x100;        ///< controller restarted after bus-off
+constexpr uint32_t kCounters = 0x200;         ///< TX/RX error counters in data[6] / data[7]
+constexpr uint32_t kAll = 0x1FFFFFFF;         ///< every class (CAN_ERR_MASK)
 
 /// data[1] of a kController frame (CAN_ERR_CRTL_*).
 constexpr uint8_t kCtrlRxOverflow = 0x01;
 constexpr uint8_t kCtrlTxOverflow = 0x02;
-constexpr uint8_t kCtrlRxWarning = 0x04;     ///< error counter reached the warning level (96)
+constexpr uint8_t kCtrlRxWarning = 0x04;  ///< error counter reached the warning level (96)
 constexpr uint8_t kCtrlTxWarning = 0x08;
-constexpr uint8_t kCtrlRxPassive = 0x10;     ///< error counter reached error-passive (128)
+constexpr uint8_t kCtrlRxPassive = 0x10;  ///< error counter reached error-passive (128)
 constexpr uint8_t kCtrlTxPassive = 0x20;
-constexpr uint8_t kCtrlActive = 0x40;        ///< back to error-active
+constexpr uint8_t kCtrlActive = 0x40;  ///< back to error-active
 }  // namespace can_error
 
 enum class CanState : uint8_t {
@@ -95,14 +98,19 @@ const char* toString(LinkState link);
 constexpr std::size_t kMaxInterfaceNameLength = 15;
 /// Most identifiers one socket filters for (the kernel allows 512; this bounds the stack copy).
 constexpr std::size_t kMaxFilterIds = 64;
+/// A send_buffer_bytes that asks for the kernel's smallest SO_SNDBUF (SOCK_MIN_SNDBUF,
+/// 4608 B on 64-bit): about 6 classic frames in flight per socket before EAGAIN.
+constexpr int kSmallestSendBuffer = 1;
 
 struct SocketCanConfig {
-  std::string interface = "can0";   ///< e.g. "can0", "vcan0"; 1..15 characters
+  std::string interface = "can0";  ///< e.g. "can0", "vcan0"; 1..15 characters
   /// Standard 11-bit identifiers the kernel delivers; empty: every standard data frame.
   /// Extended and remote frames are never delivered.
   std::vector<uint32_t> rx_ids;
   uint32_t error_mask = can_error::kAll;  ///< CAN_RAW_ERR_FILTER; 0: no error frames
-  int send_buffer_bytes = 0;              ///< SO_SNDBUF [bytes]; 0: kernel default
+  /// SO_SNDBUF request [bytes] (the kernel doubles it, at least SOCK_MIN_SNDBUF); 0: kernel
+  /// default (~200 kB, hundreds of frames). It bounds the frames a stalled device can hold.
+  int send_buffer_bytes = 0;
 
   /// One message per invalid parameter, naming it; empty when valid.
   std::vector<std::string> validate() const;
@@ -111,23 +119,23 @@ struct SocketCanConfig {
 /// Copyable snapshot of a socket's state and counters (counters survive recover()).
 struct SocketCanStatus {
   CanState state = CanState::closed;
-  int error_code = 0;           ///< errno of the last failure; 0 when the last change was not one
-  char message[192] = "";       ///< the last state change, naming the interface
-  uint64_t rx_frames = 0;       ///< data frames received
-  uint64_t rx_ignored = 0;      ///< frames read and dropped (extended, remote, short read)
-  uint64_t rx_unstamped = 0;    ///< frames without a kernel stamp (stamped with realtimeNs())
-  uint64_t tx_frames = 0;       ///< frames handed to the kernel
-  uint64_t tx_queue_full = 0;   ///< frames dropped on EAGAIN / ENOBUFS
-  uint64_t tx_not_ready = 0;    ///< send() calls refused because the state was not sendable
-  uint64_t error_frames = 0;    ///< error frames received
-  uint64_t bus_off_count = 0;   ///< bus-off error frames received
-  uint32_t error_classes_seen = 0;  ///< OR of the classes of every error frame (can_error::k*)
-  uint32_t last_error_class = 0;    ///< classes of the latest error frame
+  int error_code = 0;          ///< errno of the last failure; 0 when the last change was not one
+  char message[192] = "";      ///< the last state change, naming the interface
+  uint64_t rx_frames = 0;      ///< data frames received
+  uint64_t rx_ignored = 0;     ///< frames read and dropped (extended, remote, short read)
+  uint64_t rx_unstamped = 0;   ///< frames without a kernel stamp (stamped with realtimeNs())
+  uint64_t tx_frames = 0;      ///< frames handed to the kernel
+  uint64_t tx_queue_full = 0;  ///< frames dropped on EAGAIN / ENOBUFS
+  uint64_t tx_not_ready = 0;   ///< send() calls refused because the state was not sendable
+  uint64_t error_frames = 0;   ///< error frames received
+  uint64_t bus_off_count = 0;  ///< bus-off error frames received
+  uint32_t error_classes_seen = 0;    ///< OR of the classes of every error frame (can_error::k*)
+  uint32_t last_error_class = 0;      ///< classes of the latest error frame
   uint8_t last_controller_error = 0;  ///< data[1] of the latest kController error frame
-  bool error_warning = false;   ///< controller at the warning level (still error-active)
-  uint8_t tx_error_counter = 0; ///< TEC from the latest kCounters error frame
-  uint8_t rx_error_counter = 0; ///< REC from the latest kCounters error frame
-  int64_t last_error_frame_ns = 0;  ///< kernel stamp of the latest error frame [ns, realtime]
+  bool error_warning = false;         ///< controller at the warning level (still error-active)
+  uint8_t tx_error_counter = 0;       ///< TEC from the latest kCounters error frame
+  uint8_t rx_error_counter = 0;       ///< REC from the latest kCounters error frame
+  int64_t last_error_frame_ns = 0;    ///< kernel stamp of the latest error frame [ns, realtime]
 
   bool sendable() const { return isSendable(state); }
 };
@@ -174,7 +182,7 @@ class SocketCan {
   void setState(CanState state, int error_code, const char* what);
   void fail(CanState state, int error_code, const char* what);  ///< closes the fd, then setState
   bool openSocket();
-  void decodeErrorFrame(uint32_t can_id, const uint8_t* data, int64_t stamp_ns);
+  void decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_ns);
 
   SocketCanConfig config_;
   char ifname_[kMaxInterfaceNameLength + 1] = "";

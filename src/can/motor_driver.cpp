@@ -20,8 +20,8 @@ void appendTimeoutError(std::vector<std::string>& errors, const char* name, doub
 void appendNodeError(std::vector<std::string>& errors, const char* name, uint8_t node_id) {
   if (node_id < protocol::kMinNodeId || node_id > protocol::kMaxNodeId) {
     char buf[128];
-    std::snprintf(buf, sizeof buf, "%s: %u, expected %u..%u", name, node_id,
-                  protocol::kMinNodeId, protocol::kMaxNodeId);
+    std::snprintf(buf, sizeof buf, "%s: %u, expected %u..%u", name, node_id, protocol::kMinNodeId,
+                  protocol::kMaxNodeId);
     errors.push_back(buf);
   }
 }
@@ -44,9 +44,6 @@ SocketCanConfig socketConfig(const MotorDriverConfig& config) {
 
 std::vector<std::string> MotorDriverConfig::validate() const {
   std::vector<std::string> errors = socketConfig(*this).validate();
-  for (std::string& e : errors) {
-    if (e.compare(0, 7, "rx_ids:") == 0) e = "right_node_id/left_node_id: " + e;
-  }
   appendNodeError(errors, "right_node_id", right_node_id);
   appendNodeError(errors, "left_node_id", left_node_id);
   if (right_node_id == left_node_id) {
@@ -145,8 +142,8 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
   }
 }
 
-void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
-                                 const CanFrame& frame, int64_t stamp_ns) {
+void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
+                                 int64_t stamp_ns) {
   protocol::EncoderFeedback feedback;
   if (protocol::decodeFeedback(frame, wheel.node_id, feedback) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -186,8 +183,8 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
   ++wheel.sequence;
 }
 
-void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline,
-                                  const CanFrame& frame, int64_t stamp_ns) {
+void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
+                                  int64_t stamp_ns) {
   protocol::Heartbeat heartbeat;
   if (protocol::decodeHeartbeat(frame, wheel.node_id, heartbeat) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;

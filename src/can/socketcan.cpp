@@ -44,12 +44,18 @@ bool isLinkErrno(int e) { return e == ENETDOWN || e == ENODEV || e == ENXIO; }
 
 const char* toString(CanState state) {
   switch (state) {
-    case CanState::closed: return "closed";
-    case CanState::open: return "open";
-    case CanState::ready: return "ready";
-    case CanState::error_passive: return "error_passive";
-    case CanState::bus_off: return "bus_off";
-    case CanState::interface_down: return "interface_down";
+    case CanState::closed:
+      return "closed";
+    case CanState::open:
+      return "open";
+    case CanState::ready:
+      return "ready";
+    case CanState::error_passive:
+      return "error_passive";
+    case CanState::bus_off:
+      return "bus_off";
+    case CanState::interface_down:
+      return "interface_down";
   }
   return "unknown";
 }
@@ -60,30 +66,42 @@ bool isSendable(CanState state) {
 
 const char* toString(ReceiveResult result) {
   switch (result) {
-    case ReceiveResult::frame: return "frame";
-    case ReceiveResult::error_frame: return "error_frame";
-    case ReceiveResult::would_block: return "would_block";
-    case ReceiveResult::failed: return "failed";
+    case ReceiveResult::frame:
+      return "frame";
+    case ReceiveResult::error_frame:
+      return "error_frame";
+    case ReceiveResult::would_block:
+      return "would_block";
+    case ReceiveResult::failed:
+      return "failed";
   }
   return "unknown";
 }
 
 const char* toString(SendResult result) {
   switch (result) {
-    case SendResult::sent: return "sent";
-    case SendResult::queue_full: return "queue_full";
-    case SendResult::not_ready: return "not_ready";
-    case SendResult::failed: return "failed";
+    case SendResult::sent:
+      return "sent";
+    case SendResult::queue_full:
+      return "queue_full";
+    case SendResult::not_ready:
+      return "not_ready";
+    case SendResult::failed:
+      return "failed";
   }
   return "unknown";
 }
 
 const char* toString(LinkState link) {
   switch (link) {
-    case LinkState::missing: return "missing";
-    case LinkState::down: return "down";
-    case LinkState::no_carrier: return "no_carrier";
-    case LinkState::up: return "up";
+    case LinkState::missing:
+      return "missing";
+    case LinkState::down:
+      return "down";
+    case LinkState::no_carrier:
+      return "no_carrier";
+    case LinkState::up:
+      return "up";
   }
   return "unknown";
 }

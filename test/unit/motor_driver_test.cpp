@@ -1,6 +1,8 @@
 // MotorDriver on a real vcan0 (scripts/with-vcan provides one), against a peer raw socket
 // playing the two motor controllers: feedback → wheel state (unwrapping, counter gaps,
 // baselines), heartbeats → online, commands on the bus decoded on the peer side.
+#include "diff_drive_can/motor_driver.h"
+
 #include <gtest/gtest.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -11,6 +13,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -18,8 +21,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
-#include "diff_drive_can/motor_driver.h"
 
 using namespace diff_drive_can;
 using protocol::ControllerState;
@@ -406,7 +407,7 @@ TEST_F(MotorDriverOnVcan, MalformedForeignAndOtherNodesFramesAreCountedOrFiltere
   ASSERT_TRUE(peer_.feedback(3, 100, 0));            // node 3: filtered by the kernel
   ASSERT_TRUE(peer_.writeRaw(0x123, {1}));           // no protocol id: filtered
   ASSERT_TRUE(pumpUntil(driver, [&] { return driver.status().foreign_command_frames >= 1; }));
-  EXPECT_TRUE(peer_.feedback(1, 1, 0));              // a marker that everything before is read
+  EXPECT_TRUE(peer_.feedback(1, 1, 0));  // a marker that everything before is read
   ASSERT_TRUE(pumpRightSamples(driver, 1));
   const MotorDriverStatus s = driver.status();
   EXPECT_EQ(s.malformed_frames, 2u);
@@ -509,6 +510,50 @@ TEST_F(MotorDriverOnVcan, RecoverDropsFeedbackQueuedBeforeIt) {
   ASSERT_TRUE(driver_->recover());
   EXPECT_EQ(driver_->processIncoming(realtimeNs()), 0);
   EXPECT_FALSE(driver_->right().has_sample);
+}
+
+// A stalled bus (frames held by the device: a plug qdisc) keeps no backlog of commands:
+// the driver's small send buffer fills after a few frames, later commands are dropped as
+// queue_full, and the counters of the frames that did go out stay consecutive.
+TEST_F(MotorDriverOnVcan, StalledBusHoldsNoBacklogOfCommands) {
+  const std::string sudo = geteuid() == 0 ? "" : "sudo -n ";
+  if (std::system((sudo + "modprobe -q sch_plug 2>/dev/null").c_str()) != 0) {
+    std::system((sudo + "insmod /usr/lib/uml/modules/$(uname -r)/kernel/net/sched/sch_plug.ko"
+                        " 2>/dev/null")
+                    .c_str());
+  }
+  ASSERT_EQ(std::system((sudo + "tc qdisc add dev vcan0 root plug limit 1048576 && " + sudo +
+                         "tc qdisc change dev vcan0 root plug block")
+                            .c_str()),
+            0)
+      << "cannot install a `plug` qdisc on vcan0 (tc, sch_plug, root or sudo -n)";
+  struct RemoveQdisc {
+    std::string sudo;
+    ~RemoveQdisc() { std::system((sudo + "tc qdisc del dev vcan0 root").c_str()); }
+  } remove{sudo};
+  MotorDriver driver(vcanConfig());  // send_buffer_bytes = kSmallestSendBuffer
+  ASSERT_TRUE(driver.open()) << driver.status().can.message;
+  int ok_calls = 0, queue_full_frames = 0;
+  for (int i = 0; i < 10; ++i) {
+    const CommandSendResult r = driver.sendVoltages(1.0, 1.0, true, realtimeNs());
+    ok_calls += r.ok() ? 1 : 0;
+    queue_full_frames += (r.right == SendResult::queue_full) + (r.left == SendResult::queue_full);
+    EXPECT_NE(r.right, SendResult::failed);
+    EXPECT_NE(r.left, SendResult::failed);
+  }
+  EXPECT_GE(ok_calls, 1);
+  EXPECT_LE(ok_calls, 5) << "more than a few commands in flight means a backlog";
+  EXPECT_GE(queue_full_frames, 10);
+  EXPECT_EQ(driver.status().can.state, CanState::ready);
+  const std::vector<CanFrame> frames = peer_.drain();  // the local copies of the frames sent
+  uint8_t expected[2] = {0, 0};
+  for (const CanFrame& f : frames) {
+    const int k = f.id == 0x201 ? 0 : 1;
+    protocol::VoltageCommand c;
+    ASSERT_EQ(protocol::decodeCommand(f, k == 0 ? 1 : 2, c), protocol::CodecStatus::ok);
+    EXPECT_EQ(c.counter, expected[k]++);
+  }
+  EXPECT_EQ(frames.size(), driver.status().commands_sent);
 }
 
 TEST_F(MotorDriverOnVcan, BusOffRefusesCommandsUntilRecover) {

@@ -1,6 +1,8 @@
 // SocketCan on a real vcan0 (scripts/with-vcan provides one): opening and its errors, kernel
 // filters, receive stamps, error frames → states, recovery, the interface going down and
 // coming back, non-blocking I/O. The peer is a plain raw socket on the same interface.
+#include "diff_drive_can/socketcan.h"
+
 #include <gtest/gtest.h>
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -12,13 +14,12 @@
 
 #include <array>
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <string>
 #include <vector>
-
-#include "diff_drive_can/socketcan.h"
 
 using namespace diff_drive_can;
 
@@ -29,8 +30,8 @@ constexpr const char* kNoVcan =
     "vcan0 does not exist. These tests need a virtual CAN bus: run them through "
     "scripts/with-vcan -- <test binary> (boots user-mode Linux where the kernel has no CAN), "
     "or as root: ip link add dev vcan0 type vcan && ip link set up vcan0";
-constexpr int kDeliveryTimeoutMs = 1000;  ///< a frame on vcan arrives within this, or never
-constexpr int kQuietMs = 50;              ///< silence after which "nothing more arrives"
+constexpr int kDeliveryTimeoutMs = 1000;    ///< a frame on vcan arrives within this, or never
+constexpr int kQuietMs = 50;                ///< silence after which "nothing more arrives"
 constexpr int64_t kStampSlackNs = 1000000;  ///< kernel stamp vs clock_gettime granularity [ns]
 
 /// The other end of the bus: a plain raw socket that also writes error-flagged frames.
@@ -100,10 +101,55 @@ CanFrame dataFrame(uint32_t id, std::vector<uint8_t> data) {
   return f;
 }
 
-bool setLink(const char* state) {
-  const std::string command = std::string("ip link set ") + kIface + " " + state;
-  return std::system(command.c_str()) == 0;
+/// Runs a shell command as root (through `sudo -n` when not root), its output discarded.
+bool runAsRoot(const std::string& command) {
+  const std::string full = (geteuid() == 0 ? "" : "sudo -n ") + command + " >/dev/null 2>&1";
+  return std::system(full.c_str()) == 0;
 }
+
+bool setLink(const char* state) {
+  return runAsRoot(std::string("ip link set ") + kIface + " " + state);
+}
+
+/// A `plug` qdisc on vcan0: holds every frame handed to the device until released, the
+/// model of a stalled controller; more than limit_bytes queued → ENOBUFS. Removed at the end.
+class PlugQdisc {
+ public:
+  explicit PlugQdisc(int limit_bytes) {
+    if (!runAsRoot("modprobe -q sch_plug")) {
+      runAsRoot("insmod /usr/lib/uml/modules/$(uname -r)/kernel/net/sched/sch_plug.ko");
+    }
+    ok_ = runAsRoot("tc qdisc add dev " + std::string(kIface) + " root plug limit " +
+                    std::to_string(limit_bytes)) &&
+          runAsRoot("tc qdisc change dev " + std::string(kIface) + " root plug block");
+  }
+  ~PlugQdisc() { runAsRoot("tc qdisc del dev " + std::string(kIface) + " root"); }
+  bool ok() const { return ok_; }
+  bool release() {
+    return runAsRoot("tc qdisc change dev " + std::string(kIface) +
+                     " root plug release_indefinite");
+  }
+  /// `tc -s qdisc` counters: frames passed on to the device, frames held; −1 when unknown.
+  static void counters(int& sent_packets, int& backlog_packets) {
+    sent_packets = backlog_packets = -1;
+    FILE* p = popen("tc -s qdisc show dev vcan0", "r");
+    if (p == nullptr) return;
+    char line[256];
+    while (std::fgets(line, sizeof line, p) != nullptr) {
+      const char* sent = std::strstr(line, "Sent ");
+      const char* backlog = std::strstr(line, "backlog ");
+      if (sent != nullptr) std::sscanf(sent, "Sent %*d bytes %d pkt", &sent_packets);
+      if (backlog != nullptr) std::sscanf(backlog, "backlog %*s %dp", &backlog_packets);
+    }
+    pclose(p);
+  }
+
+ private:
+  bool ok_ = false;
+};
+constexpr const char* kNoPlug =
+    "cannot install a `plug` qdisc on vcan0 (needs tc from iproute2, the sch_plug module and "
+    "root or sudo -n)";
 
 /// Brings vcan0 back up however the test ends.
 struct LinkUpGuard {
@@ -453,6 +499,80 @@ TEST_F(SocketCanOnVcan, InterfaceDownRefusesSendsAndRecoveryDeliversNothingStale
   EXPECT_EQ(can.status().tx_not_ready, 2u);
 }
 
+// A device that holds frames (a plug qdisc) fills the socket's small send buffer: EAGAIN.
+TEST_F(SocketCanOnVcan, FullSendBufferIsQueueFullTransientAndCounted) {
+  PlugQdisc plug(1 << 20);
+  ASSERT_TRUE(plug.ok()) << kNoPlug;
+  SocketCan can;
+  SocketCanConfig config = vcanConfig({0x7F0});
+  config.send_buffer_bytes = kSmallestSendBuffer;
+  ASSERT_TRUE(can.open(config)) << can.status().message;
+  constexpr int kFrames = 20;
+  int sent = 0, queue_full = 0;
+  for (int i = 0; i < kFrames; ++i) {
+    const SendResult r = can.send(dataFrame(0x201, {static_cast<uint8_t>(i)}));
+    ASSERT_TRUE(r == SendResult::sent || r == SendResult::queue_full) << toString(r);
+    (r == SendResult::sent ? sent : queue_full)++;
+  }
+  std::cout << "[ observation ] SO_SNDBUF minimum, device stalled: " << sent
+            << " frames in flight, then EAGAIN" << std::endl;
+  EXPECT_GE(sent, 1);
+  EXPECT_GE(queue_full, 1);
+  EXPECT_EQ(can.state(), CanState::ready) << "queue full is transient, never a state change";
+  EXPECT_EQ(can.status().tx_queue_full, static_cast<uint64_t>(queue_full));
+  ASSERT_TRUE(plug.release());
+  EXPECT_EQ(can.send(dataFrame(0x201, {0xFF})), SendResult::sent);
+}
+
+// A device queue that overflows drops the frame: ENOBUFS (ros_canopen#102), equally transient.
+TEST_F(SocketCanOnVcan, DeviceQueueOverflowIsQueueFullTransientAndCounted) {
+  PlugQdisc plug(3 * 16);  // three classic frames (skb->len 16 B each)
+  ASSERT_TRUE(plug.ok()) << kNoPlug;
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  int sent = 0, queue_full = 0;
+  for (int i = 0; i < 10; ++i) {
+    const SendResult r = can.send(dataFrame(0x201, {static_cast<uint8_t>(i)}));
+    ASSERT_TRUE(r == SendResult::sent || r == SendResult::queue_full) << toString(r);
+    (r == SendResult::sent ? sent : queue_full)++;
+  }
+  EXPECT_EQ(sent, 3);
+  EXPECT_EQ(queue_full, 7);
+  EXPECT_EQ(can.state(), CanState::ready);
+  ASSERT_TRUE(plug.release());
+  EXPECT_EQ(can.send(dataFrame(0x201, {0xFF})), SendResult::sent);
+}
+
+// Frames the device holds survive recover() (the socket is not their owner) but not the
+// link going down: the kernel resets the queue, and they never reach the bus.
+TEST_F(SocketCanOnVcan, LinkDownDropsFramesTheDeviceHeldRecoverAloneDoesNot) {
+  LinkUpGuard guard;
+  PlugQdisc plug(1 << 20);
+  ASSERT_TRUE(plug.ok()) << kNoPlug;
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  for (uint8_t i = 0; i < 3; ++i) ASSERT_EQ(can.send(dataFrame(0x201, {i})), SendResult::sent);
+  int sent = 0, backlog = 0;
+  PlugQdisc::counters(sent, backlog);
+  EXPECT_EQ(sent, 0);
+  EXPECT_EQ(backlog, 3) << "the stalled device holds the three frames";
+  ASSERT_TRUE(can.recover());
+  PlugQdisc::counters(sent, backlog);
+  EXPECT_EQ(backlog, 3) << "closing the socket does not take them back";
+
+  ASSERT_TRUE(setLink("down"));
+  ASSERT_TRUE(setLink("up"));
+  PlugQdisc::counters(sent, backlog);
+  EXPECT_EQ(backlog, 0) << "the link going down dropped them";
+  ASSERT_TRUE(can.recover()) << can.status().message;
+  ASSERT_TRUE(plug.release());
+  PlugQdisc::counters(sent, backlog);
+  EXPECT_EQ(sent, 0) << "no stale frame reached the device after the outage";
+  ASSERT_EQ(can.send(dataFrame(0x201, {9})), SendResult::sent);
+  PlugQdisc::counters(sent, backlog);
+  EXPECT_EQ(sent, 1);
+}
+
 // Observation: vcan transmits synchronously (no qdisc, the loopback is done in the send
 // call), so ENOBUFS / EAGAIN are not expected even with the smallest SO_SNDBUF and nobody
 // reading. Whatever happens, send() never blocks and never leaves the ready state.
@@ -469,19 +589,24 @@ TEST_F(SocketCanOnVcan, BlastWithTinySendBufferNeverBlocksNorFails) {
   const int64_t t0 = realtimeNs();
   for (int i = 0; i < kFrames; ++i) {
     switch (can.send(frame)) {
-      case SendResult::sent: ++sent; break;
-      case SendResult::queue_full: ++queue_full; break;
-      default: ++other; break;
+      case SendResult::sent:
+        ++sent;
+        break;
+      case SendResult::queue_full:
+        ++queue_full;
+        break;
+      default:
+        ++other;
+        break;
     }
   }
   const double elapsed_s = static_cast<double>(realtimeNs() - t0) * 1e-9;
-  std::cout << "[ observation ] " << kFrames << " frames, SO_SNDBUF minimum, unread receiver: "
-            << sent << " sent, " << queue_full << " queue_full (ENOBUFS/EAGAIN) in "
-            << elapsed_s << " s" << std::endl;
+  std::cout << "[ observation ] " << kFrames
+            << " frames, SO_SNDBUF minimum, unread receiver: " << sent << " sent, " << queue_full
+            << " queue_full (ENOBUFS/EAGAIN) in " << elapsed_s << " s" << std::endl;
   RecordProperty("sent", sent);
   RecordProperty("queue_full", queue_full);
   EXPECT_EQ(other, 0);
   EXPECT_EQ(can.state(), CanState::ready);
-  EXPECT_EQ(can.status().tx_frames + can.status().tx_queue_full,
-            static_cast<uint64_t>(kFrames));
+  EXPECT_EQ(can.status().tx_frames + can.status().tx_queue_full, static_cast<uint64_t>(kFrames));
 }

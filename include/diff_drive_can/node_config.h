@@ -1,0 +1,35 @@
+// ROS parameter reading shared by the nodes: every value read is logged with the value used,
+// every invalid value is a ROS_FATAL naming the parameter (the node then exits non-zero).
+// The robot model lives under `robot_model/` (config/robot.yaml) and the CAN link under
+// `can/` and `encoder/` (config/can.yaml), both in the robot's namespace.
+#pragma once
+
+#include <ros/ros.h>
+
+#include <string>
+
+#include "diff_drive_can/motor_driver.h"
+#include "diff_drive_can/robot_parameters.h"
+
+namespace diff_drive_can {
+
+/// Reads `name` from nh, logs "name = value" (or "(default)"), returns it.
+template <typename T>
+T readParam(const ros::NodeHandle& nh, const std::string& name, const T& default_value) {
+  T value = default_value;
+  const bool given = nh.getParam(name, value);
+  ROS_INFO_STREAM(nh.resolveName(name) << " = " << value << (given ? "" : " (default)"));
+  return value;
+}
+
+/// Reads a double that must be > 0 (or ≥ 0 when zero_ok); false (and ROS_FATAL) otherwise.
+bool readPositive(const ros::NodeHandle& nh, const std::string& name, double default_value,
+                  double& value, bool zero_ok = false);
+
+/// robot_model/* → RobotParameters, validated. False (after ROS_FATAL per error) when invalid.
+bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p);
+
+/// can/* → MotorDriverConfig and encoder/counts_per_revolution, validated.
+bool loadCanLink(const ros::NodeHandle& nh, MotorDriverConfig& config, double& counts_per_rev);
+
+}  // namespace diff_drive_can
