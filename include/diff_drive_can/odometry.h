@@ -8,7 +8,8 @@
 // samples (a circular arc):
 //   x += Δs·cos(θ + Δθ/2)·sinc(Δθ/2),  y += Δs·sin(θ + Δθ/2)·sinc(Δθ/2),  θ += Δθ,
 // sinc(h) = sin(h)/h evaluated by its Taylor series below kSmallAngleThreshold, so there is no
-// division by a tiny Δθ and a straight line (Δθ = 0) is x += Δs·cosθ exactly.
+// division by a tiny Δθ and a straight line (Δθ = 0) is x += Δs·cosθ exactly. x, y, θ are
+// compensated (Neumaier) sums, so 1e5 steps round like one: a 9.5 m circle closes to ~1e-14 m.
 //
 // Twist: displacement over elapsed sample time across a window of `velocity_window` seconds,
 //   v = (s_now − s_old)/(t_now − t_old),  ω = (θ_now − θ_old)/(t_now − t_old),
@@ -27,46 +28,42 @@
 // accumulate: the readings telescope (Δφ_k = φ_k − φ_{k−1}), so only the baseline reading
 // (propagated through F from the baseline on) and the latest reading (G₀·Σ_q·G₀ᵀ with
 // G₀ = ᑫT_V(θ)·ᵛT_W, added when queried) enter; intermediate readings only through the change
-// of G between consecutive steps, which is neglected. The twist covariance is the quantisation
-// of the two readings at the window ends divided by the window span.
+// of G between consecutive steps, which is neglected. The twist covariance maps the wheel-angle
+// variance over the window (two end readings, 2σ_q², plus k·|ΔΦ|) through ᵛT_W / span².
 //
 // Pure: stamps are passed in (int64 ns, e.g. the kernel's receive stamp), no clocks, no
 // allocation (fixed-capacity ring buffer), no exceptions.
 #pragma once
 
+#include <Eigen/Dense>
 #include <array>
 #include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "diff_drive_can/diff_drive_kinematics.h"
 
 namespace diff_drive_can {
 
-/// Below this |Δθ/2| [rad], sinc(h) = 1 − h²/6 + h⁴/120 (truncation h⁶/5040 < 2e-22).
-constexpr double kSmallAngleThreshold = 1e-3;
-
 struct OdometryParameters {
-  DiffDriveGeometry geometry;        ///< r_D, r_E [m], b [m]
-  double velocity_window = 0.05;     ///< twist averaging window [s], > 0
-  double encoder_resolution = 0.0;   ///< wheel angle per encoder tick [rad], ≥ 0 (0: none)
-  double slip_variance_rate = 0.0;   ///< k: Var(Δφ) grows by k·|Δφ| [rad²/rad], ≥ 0
+  DiffDriveGeometry geometry;       ///< r_D, r_E [m], b [m]
+  double velocity_window = 0.05;    ///< twist averaging window [s], > 0
+  double encoder_resolution = 0.0;  ///< wheel angle per encoder tick [rad], ≥ 0 (0: none)
+  double slip_variance_rate = 0.0;  ///< k: Var(Δφ) grows by k·|Δφ| [rad²/rad], ≥ 0
 
   /// One message per invalid parameter ("odometry/velocity_window = 0 must be > 0").
   std::vector<std::string> validate(const std::string& prefix = "odometry/") const;
 };
 
 enum class OdometryStatus {
-  kUpdated,            ///< pose and twist advanced
-  kBaselineSet,        ///< first sample (or first after clearBaseline()): stamp taken as the
-                       ///< baseline, its increments ignored, pose unchanged
-  kNonIncreasingStamp, ///< stamp ≤ previous stamp (duplicate/reordered frame): increments
-                       ///< still integrated into the pose (distance is never lost), stamp
-                       ///< ignored, twist window unchanged in time
-  kNonFiniteInput,     ///< NaN/inf increment: sample skipped, nothing changed
+  kUpdated,             ///< pose and twist advanced
+  kBaselineSet,         ///< first sample (or first after clearBaseline()): stamp taken as the
+                        ///< baseline, its increments ignored, pose unchanged
+  kNonIncreasingStamp,  ///< stamp ≤ previous stamp (duplicate/reordered frame): increments
+                        ///< still integrated into the pose (distance is never lost), stamp
+                        ///< ignored, twist window unchanged in time
+  kNonFiniteInput,      ///< NaN/inf increment: sample skipped, nothing changed
 };
 
 class Odometry {
@@ -74,6 +71,8 @@ class Odometry {
   /// Ring-buffer capacity: the window holds at most this many samples (0.05 s at up to
   /// ~10 kHz). Beyond it the oldest samples drop out and the window span shrinks.
   static constexpr std::size_t kWindowCapacity = 512;
+  /// Below this |Δθ/2| [rad], sinc(h) = 1 − h²/6 + h⁴/120 (truncation h⁶/5040 < 2e-22).
+  static constexpr double kSmallAngleThreshold = 1e-3;
 
   /// @pre params.validate() is empty (checked at start-up, not here).
   explicit Odometry(const OdometryParameters& params = OdometryParameters());
@@ -82,23 +81,25 @@ class Odometry {
   /// dphi_D (right), dphi_E (left) [rad], taken at stamp_ns [ns].
   OdometryStatus update(double dphi_D, double dphi_E, int64_t stamp_ns);
 
-  /// Takes stamp_ns [ns] as the baseline now; the next update() integrates from it.
+  /// Takes stamp_ns [ns] as the baseline now; the next update() integrates from it. Pose
+  /// kept, twist window restarted. Calling it again before any update() only moves the stamp.
   void setBaseline(int64_t stamp_ns);
   /// Forgets the baseline (e.g. the encoder counters restarted): the next update() only sets
   /// it again, so a restart never makes the pose jump. Pose kept, twist window cleared.
   void clearBaseline();
   bool hasBaseline() const { return has_baseline_; }
 
-  /// Sets the pose (x, y [m], θ [rad]) and zeroes its covariance; the twist window holds
+  /// Sets the pose (x, y [m], θ [rad]); its covariance restarts from the current reading's
+  /// quantisation (zero without encoder_resolution). The twist window holds
   /// path length and heading change, not pose, so the twist is unaffected.
   void resetPose(double x, double y, double heading);
 
-  double x() const { return x_; }              ///< [m]
-  double y() const { return y_; }              ///< [m]
-  double heading() const { return heading_; }  ///< θ wrapped to [−π, π] [rad]
-  double linear() const { return linear_; }    ///< v, mean over the window [m/s]
-  double angular() const { return angular_; }  ///< ω, mean over the window [rad/s]
-  int64_t stamp() const { return stamp_ns_; }  ///< stamp of the latest sample [ns]
+  double x() const { return x_ + x_c_; }                    ///< [m]
+  double y() const { return y_ + y_c_; }                    ///< [m]
+  double heading() const { return heading_ + heading_c_; }  ///< θ in [−π, π] (to rounding) [rad]
+  double linear() const { return linear_; }                 ///< v, mean over the window [m/s]
+  double angular() const { return angular_; }               ///< ω, mean over the window [rad/s]
+  int64_t stamp() const { return stamp_ns_; }               ///< stamp of the latest sample [ns]
   /// (t_now − t_old)/2: how far the twist lags the latest sample [s]; 0 without a twist.
   double twistDelay() const;
 
@@ -118,27 +119,36 @@ class Odometry {
   };
 
   void integratePose(double ds, double dtheta, double dphi_D, double dphi_E);
+  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step (c, s: cos, sin of the mean heading).
+  void propagateCovariance(double ds, double c, double s, double sinc, double dsinc, double dphi_D,
+                           double dphi_E);
   void pushWindowSample(int64_t stamp_ns);
   /// Covariance of one reading's quantisation mapped to the pose at heading θ: G₀·Σ_q·G₀ᵀ.
   Eigen::Matrix3d readingCovariance(double heading) const;
   const WindowSample& windowAt(std::size_t i) const;  ///< 0 = oldest
 
   OdometryParameters params_;
-  Eigen::Matrix2d T_VW_;       ///< ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ] [m, rad]
-  double sigma_q2_ = 0.0;      ///< quantisation variance of one reading [rad²]
-  int64_t window_ns_ = 0;      ///< velocity_window [ns]
+  Eigen::Matrix2d T_VW_;     ///< ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ] [m, rad]
+  double sigma_q2_ = 0.0;    ///< quantisation variance of one reading [rad²]
+  int64_t window_ns_ = 0;    ///< velocity_window [ns]
+  bool covariance_enabled_;  ///< encoder_resolution or slip_variance_rate set
 
-  double x_ = 0.0;             ///< [m]
-  double y_ = 0.0;             ///< [m]
-  double heading_ = 0.0;       ///< [rad], wrapped to [−π, π]
-  double linear_ = 0.0;        ///< [m/s]
-  double angular_ = 0.0;       ///< [rad/s]
-  Eigen::Matrix3d P_;          ///< propagated pose covariance (without the latest reading)
+  // Pose as compensated sums value + rounding error (see addCompensated in the source).
+  double x_ = 0.0;          ///< [m]
+  double y_ = 0.0;          ///< [m]
+  double heading_ = 0.0;    ///< [rad], wrapped to [−π, π]
+  double x_c_ = 0.0;        ///< rounding error carried with x_ [m]
+  double y_c_ = 0.0;        ///< rounding error carried with y_ [m]
+  double heading_c_ = 0.0;  ///< rounding error carried with heading_ [rad]
+  double linear_ = 0.0;     ///< [m/s]
+  double angular_ = 0.0;    ///< [rad/s]
+  Eigen::Matrix3d P_;       ///< propagated pose covariance (without the latest reading)
 
   bool has_baseline_ = false;
-  int64_t stamp_ns_ = 0;       ///< latest accepted stamp [ns]
-  double s_total_ = 0.0;       ///< cumulative path length since the baseline [m]
-  double theta_total_ = 0.0;   ///< cumulative heading change since the baseline [rad]
+  bool baseline_counted_ = false;  ///< its reading's covariance is in P_, no update since
+  int64_t stamp_ns_ = 0;           ///< latest accepted stamp [ns]
+  double s_total_ = 0.0;           ///< cumulative path length since the baseline [m]
+  double theta_total_ = 0.0;       ///< cumulative heading change since the baseline [rad]
 
   std::array<WindowSample, kWindowCapacity> window_;
   std::size_t window_begin_ = 0;  ///< index of the oldest sample in window_

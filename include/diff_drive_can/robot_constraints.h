@@ -17,7 +17,8 @@
 
 namespace diff_drive_can {
 
-/// Singular values below kRankTolerance·max(1, σ_max) count as zero (rank, null spaces).
+/// Singular values below kRankTolerance·max(1, σ_max) count as zero (default of rank and
+/// null-space functions; the pseudo-inverses of the kinematics always use it).
 constexpr double kRankTolerance = 1e-9;
 /// Default bound on a constraint residual [m/s] below which wheel rates count as consistent.
 constexpr double kConsistencyTolerance = 1e-9;
@@ -45,14 +46,17 @@ RobotConstraints robotConstraints(const std::vector<Wheel>& wheels);
 
 /// The rows of A that raise the rank, in order (the seed merges the differential drive's two
 /// identical sliding rows this way).
-Eigen::MatrixXd independentRows(const Eigen::MatrixXd& A);
+Eigen::MatrixXd independentRows(const Eigen::MatrixXd& A, double tolerance = kRankTolerance);
 
-/// Rank of A with kRankTolerance.
-int matrixRank(const Eigen::MatrixXd& A);
+/// Rank of A: the singular values above tolerance·max(1, σ_max).
+int matrixRank(const Eigen::MatrixXd& A, double tolerance = kRankTolerance);
 
 /// A basis of null(A) (A has 3 columns), in reduced column-echelon form: each basis vector
 /// has a leading 1 and zeros in the other vectors' leading entries. 3×0 when A has rank 3.
-Eigen::MatrixXd nullSpaceBasis(const Eigen::MatrixXd& A);
+Eigen::MatrixXd nullSpaceBasis(const Eigen::MatrixXd& A, double tolerance = kRankTolerance);
+
+/// Singular values of A, largest first (how close C_1 is to losing or gaining a rank).
+Eigen::VectorXd singularValues(const Eigen::MatrixXd& A);
 
 /// Degree of mobility and steerability (Siegwart's δ_m, δ_s in the seed's notation).
 struct Mobility {
@@ -63,17 +67,19 @@ struct Mobility {
   Eigen::MatrixXd C_1;
   std::vector<int> C_1_wheel;  ///< input wheel of each row of C_1
   int rank_C_1 = 0;
-  int rank_C_1f = 0;           ///< rank of the rows with a constant α (fixed, Swedish)
-  int delta_m = 3;             ///< δ_m = 3 − rank(C_1)
+  int rank_C_1f = 0;  ///< rank of the rows with a constant α (fixed, Swedish)
+  int delta_m = 3;    ///< δ_m = 3 − rank(C_1)
   /// δ_s = rank(C_1) − rank(C_1f): the steering angles that move the instantaneous centre of
   /// rotation. Equals Siegwart's rank(C_1s) when the steered rows are independent of the fixed
   /// ones (bicycle, tricycle, steered-only robots) and counts Ackermann's coupled pair once.
   int delta_s = 0;
-  int delta_M = 3;             ///< maneuverability δ_M = δ_m + δ_s
+  int delta_M = 3;                  ///< maneuverability δ_M = δ_m + δ_s
   Eigen::MatrixXd allowed_motions;  ///< 3×δ_m, nullSpaceBasis(C_1): admissible ᴿq'
 };
 
-Mobility mobility(const std::vector<Wheel>& wheels);
+/// @param tolerance relative rank tolerance; values typed with a few digits (angles in a YAML
+///        file, a URDF's rpy = 1.5708) need a looser one than kRankTolerance.
+Mobility mobility(const std::vector<Wheel>& wheels, double tolerance = kRankTolerance);
 
 enum class KinematicsStatus {
   kOk,
@@ -91,11 +97,11 @@ const char* toString(KinematicsStatus status);
 struct ForwardKinematicsMap {
   KinematicsStatus status = KinematicsStatus::kOk;  ///< kOk, kUnderdetermined, kInvalidInput
   std::string message;                              ///< why, when not kOk
-  std::vector<int> measured_wheels;    ///< input wheel of each entry of ω
-  std::vector<std::string> unknowns;   ///< names of x: "x'_R", "y'_R", "theta'", then ζ
-  Eigen::MatrixXd M;                   ///< 2N×(3+N_ζ): [-, -, m] on ᴿq', [m] on ζ
-  Eigen::MatrixXd E;                   ///< 2N×n_ω [m]
-  Eigen::MatrixXd F;                   ///< 3×n_ω: ᴿq' = F·ω, rows [m], [m], [-]
+  std::vector<int> measured_wheels;                 ///< input wheel of each entry of ω
+  std::vector<std::string> unknowns;  ///< names of x: "x'_R", "y'_R", "theta'", then ζ
+  Eigen::MatrixXd M;                  ///< 2N×(3+N_ζ): [-, -, m] on ᴿq', [m] on ζ
+  Eigen::MatrixXd E;                  ///< 2N×n_ω [m]
+  Eigen::MatrixXd F;                  ///< 3×n_ω: ᴿq' = F·ω, rows [m], [m], [-]
 };
 ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels);
 
@@ -103,9 +109,9 @@ struct ForwardKinematics {
   KinematicsStatus status = KinematicsStatus::kOk;
   Eigen::Vector3d q_dot_robot = Eigen::Vector3d::Zero();  ///< ᴿq' [m/s, m/s, rad/s]
   Eigen::Vector3d q_dot = Eigen::Vector3d::Zero();        ///< q' = ᴵR_R(θ)·ᴿq'
-  Eigen::VectorXd zeta;          ///< solved free rates, named by the map's unknowns [rad/s]
-  Eigen::VectorXd residual;      ///< M·x − E·ω, one entry per row [m/s]
-  double residual_norm = 0.0;    ///< |residual| [m/s]: > tolerance → kInconsistent
+  Eigen::VectorXd zeta;        ///< solved free rates, named by the map's unknowns [rad/s]
+  Eigen::VectorXd residual;    ///< M·x − E·ω, one entry per row [m/s]
+  double residual_norm = 0.0;  ///< |residual| [m/s]: > tolerance → kInconsistent
 };
 
 /// q' from the measured wheel speeds ω [rad/s] (ForwardKinematicsMap::measured_wheels order)

@@ -21,10 +21,9 @@
 // Pure: dt is passed in, no clocks, no allocation, no exceptions.
 #pragma once
 
+#include <Eigen/Dense>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 namespace diff_drive_can {
 

@@ -19,11 +19,11 @@
 // throws. Start-up only (parses, allocates).
 #pragma once
 
+#include <urdf_model/model.h>
+
 #include <Eigen/Dense>
 #include <string>
 #include <vector>
-
-#include <urdf_model/model.h>
 
 #include "diff_drive_can/diff_drive_kinematics.h"
 #include "diff_drive_can/robot_constraints.h"
@@ -50,10 +50,12 @@ enum class UrdfStatus {
 const char* toString(UrdfStatus status);
 
 struct UrdfOptions {
-  std::string base_frame;            ///< the robot frame; empty: the URDF's root link
-  double tolerance = 1e-6;           ///< on alignments [m] and unit vectors [-]
-  double ground_tolerance = 0.005;   ///< a link touches the ground when its lowest point is
-                                     ///< within this of the drive wheels' contact plane [m]
+  std::string base_frame;  ///< the robot frame; empty: the URDF's root link
+  /// On alignments [m] and unit vectors [-] (1 mm, ≈0.06°: accepts rpy written as 1.5708),
+  /// and the relative rank tolerance of checkDifferentialDrive()'s mobility.
+  double tolerance = 1e-3;
+  double ground_tolerance = 0.005;  ///< a link touches the ground when its lowest point is
+                                    ///< within this of the drive wheels' contact plane [m]
 };
 
 /// Status, message and the name of the offending joint or link.
@@ -66,13 +68,13 @@ struct UrdfResult {
 
 /// One drive wheel as read from the URDF, in the base frame at zero joint angles.
 struct UrdfWheel {
-  std::string joint;                                  ///< joint name
-  std::string link;                                   ///< wheel (child) link
-  double radius = 0.0;                                ///< collision cylinder/sphere radius [m]
-  double width = 0.0;                                 ///< cylinder length, 0 for a sphere [m]
-  Eigen::Vector3d centre = Eigen::Vector3d::Zero();   ///< wheel centre (collision origin) [m]
-  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();    ///< unit joint axis [-]
-  double joint_to_seed = 1.0;                         ///< ω_seed = joint_to_seed·q̇_joint, ±1
+  std::string joint;                                 ///< joint name
+  std::string link;                                  ///< wheel (child) link
+  double radius = 0.0;                               ///< collision cylinder/sphere radius [m]
+  double width = 0.0;                                ///< cylinder length, 0 for a sphere [m]
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();  ///< wheel centre (collision origin) [m]
+  Eigen::Vector3d axis = Eigen::Vector3d::UnitY();   ///< unit joint axis [-]
+  double joint_to_seed = 1.0;                        ///< ω_seed = joint_to_seed·q̇_joint, ±1
 };
 
 struct UrdfDiffDriveGeometry : UrdfResult {
@@ -83,7 +85,7 @@ struct UrdfDiffDriveGeometry : UrdfResult {
   /// Midpoint of the two contact points in the base frame [m]: the origin of the seed's
   /// differential-drive model (T_VW, T_qV); (0, 0) when the base frame sits on the axle.
   Eigen::Vector2d axle_centre = Eigen::Vector2d::Zero();
-  double ground_z = 0.0;       ///< height of the contact plane in the base frame [m]
+  double ground_z = 0.0;  ///< height of the contact plane in the base frame [m]
 };
 
 /// Reads the drive geometry and sign factors. Checks, naming the joint or link: joint
@@ -102,24 +104,26 @@ UrdfDiffDriveGeometry diffDriveGeometryFromUrdf(const std::string& urdf_xml,
 
 /// The wheel list of the seed's model read from the URDF.
 struct UrdfWheelModel : UrdfResult {
+  UrdfOptions options;               ///< used to build it
   UrdfDiffDriveGeometry drive;       ///< the two drive wheels
   std::vector<Wheel> wheels;         ///< [0] right, [1] left, then the supports
   std::vector<std::string> sources;  ///< joint (or link) each wheel comes from
 };
 
 /// The drive joints become fixed standard wheels (ω_r measured, ψ along the joint axis, so
-/// their ω_r is the joint velocity). Other links whose first collision cylinder or sphere is
-/// wheel-like — the link or its joint named "caster"/"castor", a sphere touching the ground
-/// plane, or a cylinder touching it on a continuous/revolute joint — become supports
-/// (ω_r not measured), named by their parent joint:
+/// their ω_r is the joint velocity), as the ideal coaxial pair the geometry checks accepted:
+/// contacts at axle_centre ∓ (b/2)·ŷ, ψ = ±90°. Other links whose first collision cylinder or
+/// sphere is wheel-like — the link or its joint named "caster"/"castor", a sphere touching the
+/// ground plane, or a cylinder touching it on a continuous/revolute joint — become supports (ω_r
+/// not measured), named by their parent joint:
 ///   sphere, or a cylinder that cannot roll (fixed joint, axis not horizontal) → spherical
 ///   rolling cylinder with a vertical continuous/revolute swivel joint above it → castor, d =
 ///     signed offset of the contact from the swivel axis along e_roll (d = 0: steered standard)
 ///   rolling cylinder without a swivel, named caster/castor → spherical (swivel not modelled)
 ///   rolling cylinder without a swivel → fixed standard wheel
 /// Links attached to the base through a drive joint (hubs, tyres) are skipped.
-UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model,
-                                  const std::string& right_joint, const std::string& left_joint,
+UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::string& right_joint,
+                                  const std::string& left_joint,
                                   const UrdfOptions& options = UrdfOptions());
 UrdfWheelModel wheelModelFromUrdf(const std::string& urdf_xml, const std::string& right_joint,
                                   const std::string& left_joint,

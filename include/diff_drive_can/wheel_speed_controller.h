@@ -11,11 +11,10 @@
 // Pure: dt is passed in, no clocks, no allocation, no exceptions.
 #pragma once
 
+#include <Eigen/Dense>
 #include <array>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "diff_drive_can/robot_parameters.h"
 
@@ -54,20 +53,17 @@ class WheelSpeedController {
  public:
   /// Precomputes ᵂT_V, M_V, B_V and [(ᵂT_V)ᵀ·ρ·K_W]⁻¹ from `robot`.
   /// @pre robot.validate() and params.validate() are empty (checked at start-up).
-  WheelSpeedController(const RobotParameters& robot,
-                       const WheelSpeedControllerParameters& params);
+  WheelSpeedController(const RobotParameters& robot, const WheelSpeedControllerParameters& params);
 
   /// One control period of dt [s]: V_ref [m/s, rad/s], V_dot_ref [m/s², rad/s²],
   /// W_meas [rad/s] (right, left).
-  WheelSpeedControllerOutput update(const Eigen::Vector2d& V_ref,
-                                    const Eigen::Vector2d& V_dot_ref,
+  WheelSpeedControllerOutput update(const Eigen::Vector2d& V_ref, const Eigen::Vector2d& V_dot_ref,
                                     const Eigen::Vector2d& W_meas, double dt);
 
   /// W_ref = ᵂT_V·V_ref [rad/s].
   Eigen::Vector2d wheelReference(const Eigen::Vector2d& V_ref) const;
   /// E_ff = [(ᵂT_V)ᵀ·ρ·K_W]⁻¹·(M_V·V'_ref + B_V·V_ref) [V] (unsaturated).
-  Eigen::Vector2d feedForward(const Eigen::Vector2d& V_ref,
-                              const Eigen::Vector2d& V_dot_ref) const;
+  Eigen::Vector2d feedForward(const Eigen::Vector2d& V_ref, const Eigen::Vector2d& V_dot_ref) const;
 
   /// Zeroes both integrators (e.g. when the motors were disabled or the robot e-stopped).
   void reset();

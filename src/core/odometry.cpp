@@ -10,30 +10,34 @@ namespace diff_drive_can {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
-constexpr double kNanosecond = 1e-9;  ///< [s/ns]
+constexpr double kTwoPiHi = 6.283185307179586;       ///< 2π rounded to double [rad]
+constexpr double kTwoPiLo = 2.4492935982947064e-16;  ///< 2π − kTwoPiHi [rad]
+constexpr double kNanosecond = 1e-9;                 ///< [s/ns]
 
-/// sinc(h) = sin(h)/h and its derivative (h·cos h − sin h)/h², by Taylor series near 0.
-void sincAndDerivative(double h, double& sinc, double& dsinc) {
-  if (std::abs(h) < kSmallAngleThreshold) {
+/// sinc(h) = sin(h)/h, by its Taylor series 1 − h²/6 + h⁴/120 near 0.
+double sinc(double h) {
+  if (std::abs(h) < Odometry::kSmallAngleThreshold) {
     const double h2 = h * h;
-    sinc = 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0);   // 1 − h²/6 + h⁴/120
-    dsinc = -h / 3.0 * (1.0 - h2 / 10.0);        // −h/3 + h³/30
-    return;
+    return 1.0 - h2 / 6.0 * (1.0 - h2 / 20.0);
   }
-  const double s = std::sin(h), c = std::cos(h);
-  sinc = s / h;
-  dsinc = (h * c - s) / (h * h);
+  return std::sin(h) / h;
 }
 
-/// θ wrapped to [−π, π]; one branch for the usual case |Δθ| < π per step.
-double wrapAngle(double theta) {
-  if (theta > kPi) {
-    theta -= 2.0 * kPi;
-  } else if (theta < -kPi) {
-    theta += 2.0 * kPi;
-  }
-  if (std::abs(theta) > kPi) theta = std::remainder(theta, 2.0 * kPi);
-  return theta;
+/// sinc'(h) = (h·cos h − sin h)/h², by its Taylor series −h/3 + h³/30 near 0.
+double sincDerivative(double h) {
+  if (std::abs(h) < Odometry::kSmallAngleThreshold) return -h / 3.0 * (1.0 - h * h / 10.0);
+  return (h * std::cos(h) - std::sin(h)) / (h * h);
+}
+
+/// θ wrapped to [−π, π] (for resetPose; the integration wraps its compensated sum itself).
+double wrapAngle(double theta) { return std::remainder(theta, 2.0 * kPi); }
+
+/// sum + c += v, compensated (Neumaier): the rounding error of every addition is kept in c,
+/// so a pose summed over 1e6 steps carries ~1 rounding error instead of ~1e6.
+void addCompensated(double& sum, double& c, double v) {
+  const double t = sum + v;
+  c += std::abs(sum) >= std::abs(v) ? (sum - t) + v : (v - t) + sum;
+  sum = t;
 }
 
 void check(std::vector<std::string>& errors, const std::string& key, double value,
@@ -70,6 +74,7 @@ Odometry::Odometry(const OdometryParameters& params)
       T_VW_(T_VW(params.geometry)),
       sigma_q2_(params.encoder_resolution * params.encoder_resolution / 12.0),
       window_ns_(std::llround(params.velocity_window / kNanosecond)),
+      covariance_enabled_(params.encoder_resolution > 0.0 || params.slip_variance_rate > 0.0),
       P_(Eigen::Matrix3d::Zero()) {}
 
 const Odometry::WindowSample& Odometry::windowAt(std::size_t i) const {
@@ -86,7 +91,8 @@ void Odometry::setBaseline(int64_t stamp_ns) {
   window_[0] = WindowSample{stamp_ns, 0.0, 0.0};
   linear_ = 0.0;
   angular_ = 0.0;
-  P_ += readingCovariance(heading_);  // error of the baseline reading
+  if (!baseline_counted_) P_ += readingCovariance(heading());  // error of the baseline reading
+  baseline_counted_ = true;
 }
 
 void Odometry::clearBaseline() {
@@ -100,8 +106,10 @@ void Odometry::resetPose(double x, double y, double heading) {
   x_ = x;
   y_ = y;
   heading_ = wrapAngle(heading);
+  x_c_ = y_c_ = heading_c_ = 0.0;
   // The pose is now known exactly relative to the current reading, whose error stays.
   P_ = has_baseline_ ? readingCovariance(heading_) : Eigen::Matrix3d::Zero();
+  baseline_counted_ = has_baseline_;
 }
 
 OdometryStatus Odometry::update(double dphi_D, double dphi_E, int64_t stamp_ns) {
@@ -114,6 +122,7 @@ OdometryStatus Odometry::update(double dphi_D, double dphi_E, int64_t stamp_ns) 
   const double ds = T_VW_(0, 0) * dphi_D + T_VW_(0, 1) * dphi_E;
   const double dtheta = T_VW_(1, 0) * dphi_D + T_VW_(1, 1) * dphi_E;
   integratePose(ds, dtheta, dphi_D, dphi_E);
+  baseline_counted_ = false;
   s_total_ += ds;
   theta_total_ += dtheta;
   if (stamp_ns <= stamp_ns_) {
@@ -130,28 +139,42 @@ OdometryStatus Odometry::update(double dphi_D, double dphi_E, int64_t stamp_ns) 
 
 void Odometry::integratePose(double ds, double dtheta, double dphi_D, double dphi_E) {
   const double h = 0.5 * dtheta;
-  double sinc, dsinc;
-  sincAndDerivative(h, sinc, dsinc);
-  const double alpha = heading_ + h;  // mean heading over the arc
+  const double sinc_h = sinc(h);
+  const double alpha = heading() + h;  // mean heading over the arc
   const double c = std::cos(alpha), s = std::sin(alpha);
-  const double dx = ds * c * sinc, dy = ds * s * sinc;
+  if (covariance_enabled_) propagateCovariance(ds, h, c, s, sinc_h, dphi_D, dphi_E);
+  const double dx = ds * c * sinc_h, dy = ds * s * sinc_h;
+  addCompensated(x_, x_c_, dx);
+  addCompensated(y_, y_c_, dy);
+  addCompensated(heading_, heading_c_, dtheta);
+  // Wrap to [−π, π]: heading_ ∓ 2π_hi is exact (Sterbenz), the low part goes to the sum.
+  if (heading_ > kPi || heading_ < -kPi) {
+    const double turns = std::nearbyint(heading_ / (2.0 * kPi));
+    heading_ -= turns * kTwoPiHi;
+    heading_c_ -= turns * kTwoPiLo;
+  }
+}
 
-  // P ← F·P·Fᵀ + G·Q·Gᵀ with F = I + [−dy, dx, 0]ᵀ·e_θᵀ and G = [∂q⁺/∂Δs ∂q⁺/∂Δθ]·ᵛT_W.
-  Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
-  F(0, 2) = -dy;
-  F(1, 2) = dx;
-  Eigen::Matrix<double, 3, 2> dq_dsdtheta;
-  dq_dsdtheta << c * sinc, 0.5 * ds * (-s * sinc + c * dsinc),
-                 s * sinc, 0.5 * ds * (c * sinc + s * dsinc),
-                 0.0, 1.0;
-  const Eigen::Matrix<double, 3, 2> G = dq_dsdtheta * T_VW_;
+void Odometry::propagateCovariance(double ds, double h, double c, double s, double sinc_h,
+                                   double dphi_D, double dphi_E) {
+  // P ← F·P·Fᵀ with F = I + u·e_θᵀ, u = ∂[x y θ]⁺/∂θ − e_θ = [−Δy, Δx, 0]ᵀ:
+  //   F·P·Fᵀ = P + u·pᵀ + p·uᵀ + P_θθ·u·uᵀ,  p = P·e_θ.
+  const Eigen::Vector3d u(-ds * s * sinc_h, ds * c * sinc_h, 0.0);
+  const Eigen::Vector3d p = P_.col(2);
+  P_ += u * p.transpose() + p * u.transpose() + P_(2, 2) * u * u.transpose();
+  // P += G·Q·Gᵀ, G = [∂q⁺/∂Δs ∂q⁺/∂Δθ]·ᵛT_W, Q = diag(k·|Δφ_D|, k·|Δφ_E|).
   const double k = params_.slip_variance_rate;
-  const Eigen::Vector2d Q(k * std::abs(dphi_D), k * std::abs(dphi_E));
-  P_ = F * P_ * F.transpose() + G * Q.asDiagonal() * G.transpose();
-
-  x_ += dx;
-  y_ += dy;
-  heading_ = wrapAngle(heading_ + dtheta);
+  if (k == 0.0) return;
+  const double dsinc_h = sincDerivative(h);
+  Eigen::Matrix<double, 3, 2> dq_dsdtheta;
+  // clang-format off
+  dq_dsdtheta << c * sinc_h, 0.5 * ds * (-s * sinc_h + c * dsinc_h),
+                 s * sinc_h, 0.5 * ds * (c * sinc_h + s * dsinc_h),
+                 0.0,        1.0;
+  // clang-format on
+  const Eigen::Matrix<double, 3, 2> G = dq_dsdtheta * T_VW_;
+  P_ += (k * std::abs(dphi_D)) * G.col(0) * G.col(0).transpose() +
+        (k * std::abs(dphi_E)) * G.col(1) * G.col(1).transpose();
 }
 
 void Odometry::pushWindowSample(int64_t stamp_ns) {
@@ -186,7 +209,7 @@ Eigen::Matrix3d Odometry::readingCovariance(double heading) const {
 
 Eigen::Matrix3d Odometry::poseCovariance() const {
   if (!has_baseline_) return P_;
-  return P_ + readingCovariance(heading_);
+  return P_ + readingCovariance(heading());
 }
 
 Eigen::Matrix2d Odometry::twistCovariance() const {

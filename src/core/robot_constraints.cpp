@@ -18,9 +18,9 @@ constexpr double kBasisZero = 1e-12;
 /// the one GCC 12 compiles without a false -Wmaybe-uninitialized inside Eigen). Full U, V.
 using Svd = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::FullPivHouseholderQRPreconditioner>;
 
-double rankThreshold(const Eigen::VectorXd& sigma) {
+double rankThreshold(const Eigen::VectorXd& sigma, double tolerance = kRankTolerance) {
   const double sigma_max = sigma.size() > 0 ? sigma.maxCoeff() : 0.0;
-  return kRankTolerance * std::max(1.0, sigma_max);
+  return tolerance * std::max(1.0, sigma_max);
 }
 
 /// Moore–Penrose pseudo-inverse with kRankTolerance (small matrices only).
@@ -39,11 +39,16 @@ Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A) {
 
 int seedOrder(WheelType t) {
   switch (t) {
-    case WheelType::kFixedStandard: return 0;
-    case WheelType::kSteeredStandard: return 1;
-    case WheelType::kCastor: return 2;
-    case WheelType::kSwedish: return 3;
-    case WheelType::kSpherical: return 4;
+    case WheelType::kFixedStandard:
+      return 0;
+    case WheelType::kSteeredStandard:
+      return 1;
+    case WheelType::kCastor:
+      return 2;
+    case WheelType::kSwedish:
+      return 3;
+    case WheelType::kSpherical:
+      return 4;
   }
   return 4;
 }
@@ -117,29 +122,33 @@ RobotConstraints robotConstraints(const std::vector<Wheel>& wheels) {
   return rc;
 }
 
-int matrixRank(const Eigen::MatrixXd& A) {
+int matrixRank(const Eigen::MatrixXd& A, double tolerance) {
   if (A.size() == 0) return 0;
-  const Svd svd(A);
-  const Eigen::VectorXd& s = svd.singularValues();
-  const double tol = rankThreshold(s);
+  const Eigen::VectorXd s = singularValues(A);
+  const double tol = rankThreshold(s, tolerance);
   return static_cast<int>((s.array() > tol).count());
 }
 
-Eigen::MatrixXd independentRows(const Eigen::MatrixXd& A) {
+Eigen::VectorXd singularValues(const Eigen::MatrixXd& A) {
+  if (A.size() == 0) return Eigen::VectorXd(0);
+  return Svd(A).singularValues();
+}
+
+Eigen::MatrixXd independentRows(const Eigen::MatrixXd& A, double tolerance) {
   Eigen::MatrixXd kept(0, A.cols());
   for (int i = 0; i < A.rows(); ++i) {
     Eigen::MatrixXd candidate(kept.rows() + 1, A.cols());
     candidate << kept, A.row(i);
-    if (matrixRank(candidate) > kept.rows()) kept = candidate;
+    if (matrixRank(candidate, tolerance) > kept.rows()) kept = candidate;
   }
   return kept;
 }
 
-Eigen::MatrixXd nullSpaceBasis(const Eigen::MatrixXd& A) {
+Eigen::MatrixXd nullSpaceBasis(const Eigen::MatrixXd& A, double tolerance) {
   const int n = static_cast<int>(A.cols());
   if (A.rows() == 0) return Eigen::MatrixXd::Identity(n, n);
   const Svd svd(A, Eigen::ComputeFullV);
-  const int rank = matrixRank(A);
+  const int rank = matrixRank(A, tolerance);
   // Rows of Nt span null(A); Gauss–Jordan brings them to reduced echelon form.
   Eigen::MatrixXd Nt = svd.matrixV().rightCols(n - rank).transpose();
   int lead_row = 0;
@@ -148,7 +157,7 @@ Eigen::MatrixXd nullSpaceBasis(const Eigen::MatrixXd& A) {
     for (int r = lead_row; r < Nt.rows(); ++r) {
       if (std::abs(Nt(r, col)) > std::abs(Nt(pivot, col))) pivot = r;
     }
-    if (std::abs(Nt(pivot, col)) <= kRankTolerance) continue;
+    if (std::abs(Nt(pivot, col)) <= tolerance) continue;
     Nt.row(pivot).swap(Nt.row(lead_row));
     Nt.row(lead_row) /= Nt(lead_row, col);
     for (int r = 0; r < Nt.rows(); ++r) {
@@ -160,7 +169,7 @@ Eigen::MatrixXd nullSpaceBasis(const Eigen::MatrixXd& A) {
   return Nt.transpose();
 }
 
-Mobility mobility(const std::vector<Wheel>& wheels) {
+Mobility mobility(const std::vector<Wheel>& wheels, double tolerance) {
   Mobility m;
   std::vector<Eigen::RowVector3d> fixed_rows, steered_rows;
   std::vector<int> fixed_wheels, steered_wheels;
@@ -199,21 +208,25 @@ Mobility mobility(const std::vector<Wheel>& wheels) {
   for (int i = n_f; i < n_c; ++i) m.C_1.row(i) = steered_rows[i - n_f];
   m.C_1_wheel = fixed_wheels;
   m.C_1_wheel.insert(m.C_1_wheel.end(), steered_wheels.begin(), steered_wheels.end());
-  m.rank_C_1 = matrixRank(m.C_1);
-  m.rank_C_1f = matrixRank(m.C_1.topRows(n_f));
+  m.rank_C_1 = matrixRank(m.C_1, tolerance);
+  m.rank_C_1f = matrixRank(m.C_1.topRows(n_f), tolerance);
   m.delta_m = 3 - m.rank_C_1;
   m.delta_s = m.rank_C_1 - m.rank_C_1f;
   m.delta_M = m.delta_m + m.delta_s;
-  m.allowed_motions = nullSpaceBasis(m.C_1);
+  m.allowed_motions = nullSpaceBasis(m.C_1, tolerance);
   return m;
 }
 
 const char* toString(KinematicsStatus status) {
   switch (status) {
-    case KinematicsStatus::kOk: return "ok";
-    case KinematicsStatus::kInconsistent: return "inconsistent";
-    case KinematicsStatus::kUnderdetermined: return "underdetermined";
-    case KinematicsStatus::kInvalidInput: return "invalid input";
+    case KinematicsStatus::kOk:
+      return "ok";
+    case KinematicsStatus::kInconsistent:
+      return "inconsistent";
+    case KinematicsStatus::kUnderdetermined:
+      return "underdetermined";
+    case KinematicsStatus::kInvalidInput:
+      return "invalid input";
   }
   return "unknown";
 }

@@ -23,8 +23,9 @@ struct Sample {
 };
 
 /// Time-optimal profile from (v0, a0) up to (v_goal, 0), for goals not below the braking
-/// velocity v0 + a0·|a0|/(2·j_…): jerk +j_up while a rises to the peak a_p, cruise at
-/// a_p = a_hi if needed, jerk −j_dn back to a = 0; sampled at tau [s].
+/// velocity (v0 + a0²/(2·j_dn) if a0 ≥ 0, v0 − a0²/(2·j_up) if a0 < 0): jerk +j_up while a
+/// rises to the peak a_p, cruise at a_p = a_hi if needed, jerk −j_dn back to a = 0; sampled
+/// at tau [s].
 /// Peak from the velocity budget (a_p² − a0²)/(2·j_up) + a_p²/(2·j_dn) = v_goal − v0.
 Sample advanceUp(double v0, double a0, double v_goal, double j_up, double j_dn, double a_hi,
                  double tau) {

@@ -1,32 +1,46 @@
 // Drive geometry, sign factors and the seed's wheel model from a URDF (urdfdom).
 #include "diff_drive_can/urdf_geometry.h"
 
+#include <urdf_parser/urdf_parser.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <exception>
 #include <sstream>
 
-#include <urdf_parser/urdf_parser.h>
-
 namespace diff_drive_can {
 
 const char* toString(UrdfStatus status) {
   switch (status) {
-    case UrdfStatus::kOk: return "ok";
-    case UrdfStatus::kParseError: return "parse error";
-    case UrdfStatus::kBadBaseFrame: return "bad base frame";
-    case UrdfStatus::kMissingJoint: return "missing joint";
-    case UrdfStatus::kBadJointType: return "bad joint type";
-    case UrdfStatus::kNotRigid: return "wheel not rigidly attached";
-    case UrdfStatus::kNoWheelGeometry: return "no wheel geometry";
-    case UrdfStatus::kBadWheelSize: return "bad wheel size";
-    case UrdfStatus::kBadWheelGeometry: return "bad wheel geometry";
-    case UrdfStatus::kBadAxis: return "bad axis";
-    case UrdfStatus::kNotCoaxial: return "wheels not coaxial";
-    case UrdfStatus::kSwappedWheels: return "wheels swapped";
-    case UrdfStatus::kNotOnGround: return "wheels not on one ground plane";
-    case UrdfStatus::kNotDifferentialDrive: return "not a differential drive";
+    case UrdfStatus::kOk:
+      return "ok";
+    case UrdfStatus::kParseError:
+      return "parse error";
+    case UrdfStatus::kBadBaseFrame:
+      return "bad base frame";
+    case UrdfStatus::kMissingJoint:
+      return "missing joint";
+    case UrdfStatus::kBadJointType:
+      return "bad joint type";
+    case UrdfStatus::kNotRigid:
+      return "wheel not rigidly attached";
+    case UrdfStatus::kNoWheelGeometry:
+      return "no wheel geometry";
+    case UrdfStatus::kBadWheelSize:
+      return "bad wheel size";
+    case UrdfStatus::kBadWheelGeometry:
+      return "bad wheel geometry";
+    case UrdfStatus::kBadAxis:
+      return "bad axis";
+    case UrdfStatus::kNotCoaxial:
+      return "wheels not coaxial";
+    case UrdfStatus::kSwappedWheels:
+      return "wheels swapped";
+    case UrdfStatus::kNotOnGround:
+      return "wheels not on one ground plane";
+    case UrdfStatus::kNotDifferentialDrive:
+      return "not a differential drive";
   }
   return "unknown";
 }
@@ -53,13 +67,20 @@ To copyError(const From& from) {
 
 const char* jointTypeName(int type) {
   switch (type) {
-    case urdf::Joint::REVOLUTE: return "revolute";
-    case urdf::Joint::CONTINUOUS: return "continuous";
-    case urdf::Joint::PRISMATIC: return "prismatic";
-    case urdf::Joint::FLOATING: return "floating";
-    case urdf::Joint::PLANAR: return "planar";
-    case urdf::Joint::FIXED: return "fixed";
-    default: return "unknown";
+    case urdf::Joint::REVOLUTE:
+      return "revolute";
+    case urdf::Joint::CONTINUOUS:
+      return "continuous";
+    case urdf::Joint::PRISMATIC:
+      return "prismatic";
+    case urdf::Joint::FLOATING:
+      return "floating";
+    case urdf::Joint::PLANAR:
+      return "planar";
+    case urdf::Joint::FIXED:
+      return "fixed";
+    default:
+      return "unknown";
   }
 }
 
@@ -135,8 +156,8 @@ class Kinematics {
 struct WheelShape {
   bool found = false;
   bool sphere = false;
-  double radius = 0.0;            ///< [m]
-  double length = 0.0;            ///< cylinder length [m]
+  double radius = 0.0;                                             ///< [m]
+  double length = 0.0;                                             ///< cylinder length [m]
   Eigen::Isometry3d T_link_shape = Eigen::Isometry3d::Identity();  ///< collision origin
 };
 
@@ -228,8 +249,7 @@ UrdfResult readDriveWheel(const urdf::ModelInterface& model, const Kinematics& k
         << " m off the axis of joint '" << joint_name << "'";
     return fail<UrdfResult>(UrdfStatus::kBadWheelGeometry, joint_name, msg.str());
   }
-  if (!shape.sphere &&
-      shape.T_link_shape.linear().col(2).cross(a_link).norm() > tol) {
+  if (!shape.sphere && shape.T_link_shape.linear().col(2).cross(a_link).norm() > tol) {
     msg << "collision cylinder of link '" << link->name << "' is not along the axis "
         << formatVector(a_link) << " of joint '" << joint_name << "'";
     return fail<UrdfResult>(UrdfStatus::kBadWheelGeometry, joint_name, msg.str());
@@ -290,8 +310,7 @@ UrdfDiffDriveGeometry diffDriveGeometryFromUrdf(const urdf::ModelInterface& mode
   const UrdfWheel& E = g.left;
   if (D.axis.cross(E.axis).norm() > tol) {
     msg << "axis " << formatVector(E.axis) << " of joint '" << E.joint
-        << "' is not parallel to axis " << formatVector(D.axis) << " of joint '" << D.joint
-        << "'";
+        << "' is not parallel to axis " << formatVector(D.axis) << " of joint '" << D.joint << "'";
     return fail<R>(UrdfStatus::kBadAxis, E.joint, msg.str());
   }
   // Contact points: the centres projected on the ground plane (vertical wheel planes).
@@ -340,23 +359,25 @@ UrdfDiffDriveGeometry diffDriveGeometryFromUrdf(const std::string& urdf_xml,
   return diffDriveGeometryFromUrdf(*model, right_joint, left_joint, options);
 }
 
-UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model,
-                                  const std::string& right_joint, const std::string& left_joint,
-                                  const UrdfOptions& options) {
+UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::string& right_joint,
+                                  const std::string& left_joint, const UrdfOptions& options) {
   UrdfWheelModel m;
+  m.options = options;
   m.drive = diffDriveGeometryFromUrdf(model, right_joint, left_joint, options);
   if (!m.drive.ok()) {
     static_cast<UrdfResult&>(m) = m.drive;
     return m;
   }
   const double tol = options.tolerance;
+  const double half_b = 0.5 * m.drive.geometry.b;
   for (const UrdfWheel* uw : {&m.drive.right, &m.drive.left}) {
     Wheel w;
     w.name = uw->joint;
     w.type = WheelType::kFixedStandard;
     w.r = uw->radius;
-    m.wheels.push_back(
-        placeWheel(w, uw->centre.head<2>(), std::atan2(uw->axis.y(), uw->axis.x())));
+    const double side = uw == &m.drive.right ? -1.0 : 1.0;
+    const Eigen::Vector2d contact = m.drive.axle_centre + side * half_b * Eigen::Vector2d::UnitY();
+    m.wheels.push_back(placeWheel(w, contact, uw->joint_to_seed * M_PI / 2.0));
     m.sources.push_back(uw->joint);
   }
   const Kinematics kin(model, m.drive.base_frame);
@@ -398,8 +419,7 @@ UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model,
     w.omega_r_measured = false;
     const Eigen::Vector2d centre = T_base_shape.translation().head<2>();
     const Eigen::Vector3d cylinder_axis = T_base_shape.linear().col(2);
-    const bool rolls =
-        !shape.sphere && on_rotating_joint && std::abs(cylinder_axis.z()) <= tol;
+    const bool rolls = !shape.sphere && on_rotating_joint && std::abs(cylinder_axis.z()) <= tol;
     JointPtr swivel;  // a vertical continuous/revolute joint between the base and the wheel
     for (const JointPtr& j : path) {
       if (j == parent || !rotates(j)) continue;
@@ -462,7 +482,8 @@ UrdfDiffDriveCheck checkDifferentialDrive(const UrdfWheelModel& model) {
     static_cast<UrdfResult&>(check) = model;
     return check;
   }
-  check.mobility = mobility(model.wheels);
+  const double tol = model.options.tolerance;
+  check.mobility = mobility(model.wheels, tol);
   // The drive axle's sliding rows (wheels 0 and 1, both fixed): one row, [0 1 0] up to sign.
   Eigen::MatrixXd axle_rows(0, 3);
   for (size_t k = 0; k < check.mobility.C_1_wheel.size(); ++k) {
@@ -470,13 +491,13 @@ UrdfDiffDriveCheck checkDifferentialDrive(const UrdfWheelModel& model) {
     axle_rows.conservativeResize(axle_rows.rows() + 1, 3);
     axle_rows.row(axle_rows.rows() - 1) = check.mobility.C_1.row(static_cast<Eigen::Index>(k));
   }
-  const Eigen::MatrixXd drive_rows = independentRows(axle_rows);
+  const Eigen::MatrixXd drive_rows = independentRows(axle_rows, tol);
   for (size_t k = 0; k < check.mobility.C_1_wheel.size(); ++k) {
     const int i = check.mobility.C_1_wheel[k];
     if (i < 2) continue;
     Eigen::MatrixXd stacked(drive_rows.rows() + 1, 3);
     stacked << drive_rows, check.mobility.C_1.row(static_cast<Eigen::Index>(k));
-    if (matrixRank(stacked) == drive_rows.rows()) continue;
+    if (matrixRank(stacked, tol) == drive_rows.rows()) continue;
     const Wheel& w = model.wheels[i];
     const Eigen::RowVector3d row = check.mobility.C_1.row(static_cast<Eigen::Index>(k));
     std::ostringstream msg;

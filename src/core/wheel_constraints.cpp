@@ -11,11 +11,16 @@ namespace diff_drive_can {
 
 const char* toString(WheelType type) {
   switch (type) {
-    case WheelType::kFixedStandard: return "fixed";
-    case WheelType::kSteeredStandard: return "steered";
-    case WheelType::kCastor: return "castor";
-    case WheelType::kSwedish: return "swedish";
-    case WheelType::kSpherical: return "spherical";
+    case WheelType::kFixedStandard:
+      return "fixed";
+    case WheelType::kSteeredStandard:
+      return "steered";
+    case WheelType::kCastor:
+      return "castor";
+    case WheelType::kSwedish:
+      return "swedish";
+    case WheelType::kSpherical:
+      return "spherical";
   }
   return "unknown";
 }
@@ -94,13 +99,16 @@ WheelConstraintRows sphericalRows(double l, double phi, double alpha_t, double r
 
 WheelConstraintRows wheelConstraintRows(const Wheel& w, double theta) {
   switch (w.type) {
-    case WheelType::kFixedStandard: return fixedStandardRows(w.l, w.phi, w.alpha, w.r, theta);
+    case WheelType::kFixedStandard:
+      return fixedStandardRows(w.l, w.phi, w.alpha, w.r, theta);
     case WheelType::kSteeredStandard:
       return steeredStandardRows(w.l, w.phi, w.alpha, w.r, theta);
-    case WheelType::kCastor: return castorRows(w.l, w.phi, w.alpha, w.r, w.d, theta);
+    case WheelType::kCastor:
+      return castorRows(w.l, w.phi, w.alpha, w.r, w.d, theta);
     case WheelType::kSwedish:
       return swedishRows(w.l, w.phi, w.alpha, w.beta, w.r, w.r_rp, theta);
-    case WheelType::kSpherical: return sphericalRows(w.l, w.phi, w.alpha, w.r, theta);
+    case WheelType::kSpherical:
+      return sphericalRows(w.l, w.phi, w.alpha, w.r, theta);
   }
   return WheelConstraintRows{};
 }

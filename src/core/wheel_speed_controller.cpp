@@ -29,8 +29,7 @@ double clamp(double value, double limit) { return std::min(std::max(value, -limi
 
 }  // namespace
 
-std::vector<std::string> WheelSpeedControllerParameters::validate(
-    const std::string& prefix) const {
+std::vector<std::string> WheelSpeedControllerParameters::validate(const std::string& prefix) const {
   std::vector<std::string> errors;
   checkGain(errors, prefix + "kp", kp);
   checkGain(errors, prefix + "ki", ki);
@@ -59,8 +58,7 @@ void WheelSpeedController::reset() { integrator_.setZero(); }
 
 WheelSpeedControllerOutput WheelSpeedController::update(const Eigen::Vector2d& V_ref,
                                                         const Eigen::Vector2d& V_dot_ref,
-                                                        const Eigen::Vector2d& W_meas,
-                                                        double dt) {
+                                                        const Eigen::Vector2d& W_meas, double dt) {
   WheelSpeedControllerOutput out;
   if (!V_ref.allFinite() || !V_dot_ref.allFinite()) {
     out.status = WheelSpeedControllerStatus::kInvalidReference;
@@ -84,8 +82,8 @@ WheelSpeedControllerOutput WheelSpeedController::update(const Eigen::Vector2d& V
         // Conditional integration: skip the step that would push a saturated command further.
         const double dI = params_.ki * e * dt;
         const double u_candidate = u + p_term + integrator_(i) + dI;
-        const bool winds_up = (u_candidate > E_max && dI > 0.0) ||
-                              (u_candidate < -E_max && dI < 0.0);
+        const bool winds_up =
+            (u_candidate > E_max && dI > 0.0) || (u_candidate < -E_max && dI < 0.0);
         if (!winds_up) integrator_(i) = clamp(integrator_(i) + dI, E_max);
       }
       u += p_term + integrator_(i);

@@ -27,9 +27,9 @@ constexpr double kPrintZero = 1e-12;  ///< |values| below this print as 0 (round
 void usage() {
   std::fprintf(
       stderr,
-      "usage: wheel_model CONFIG.yaml\n"
+      "usage: wheel_model CONFIG.yaml [--tolerance TOL]\n"
       "       wheel_model --urdf FILE.urdf [--right-joint NAME] [--left-joint NAME]\n"
-      "                   [--base-frame LINK]\n"
+      "                   [--base-frame LINK] [--tolerance TOL]\n"
       "  Prints the seed's wheel constraints [J_q; C_q]*R_I(theta)*q' = [J_w*w_r; 0], the\n"
       "  degree of mobility delta_m = 3 - rank(C_1), the allowed motions (null space of C_1,\n"
       "  robot frame) and the forward kinematics R_q' = F*w_r.\n"
@@ -40,9 +40,13 @@ void usage() {
       "    forward kinematics). See config/wheel_model_diff_drive.yaml.\n"
       "  --urdf: the two drive joints (default right_wheel_joint, left_wheel_joint) as fixed\n"
       "    wheels plus the URDF's supports, in the root link's frame or --base-frame.\n"
+      "  --tolerance: relative rank tolerance of C_1 (default 1e-9 for YAML; for a URDF 1e-3,\n"
+      "    also its alignment tolerance in m and rad). Loosen it for angles typed with few\n"
+      "    digits (an Ackermann pair off by 1e-5 rad is otherwise delta_m = 0).\n"
       "examples:\n"
       "  wheel_model config/wheel_model_diff_drive.yaml\n"
       "  wheel_model --urdf urdf/diff_drive_can.urdf\n"
+      "  wheel_model car.yaml --tolerance 1e-4\n"
       "  wheel_model --urdf robot.urdf --left-joint wheel_l --right-joint wheel_r "
       "--base-frame base_link\n");
 }
@@ -71,7 +75,7 @@ std::string nameList(const std::vector<Wheel>& wheels, const std::vector<int>& i
   return s;
 }
 
-void printModel(const std::vector<Wheel>& wheels) {
+void printModel(const std::vector<Wheel>& wheels, double tolerance) {
   std::printf("wheels (l [m], phi alpha beta [deg], r d r_rp [m]):\n");
   std::printf("  %-2s %-20s %-9s %8s %8s %8s %8s %8s %8s %8s  %s\n", "#", "name", "type", "l",
               "phi", "alpha", "beta", "r", "d", "r_rp", "omega_r");
@@ -93,7 +97,8 @@ void printModel(const std::vector<Wheel>& wheels) {
   }
 
   const RobotConstraints rc = robotConstraints(wheels);
-  std::printf("\nconstraints J_q*R_q' = J_w*w_r, C_q*R_q' = C_w*w_r + C_z*z, R_q' = R_I(theta)*q'\n");
+  std::printf(
+      "\nconstraints J_q*R_q' = J_w*w_r, C_q*R_q' = C_w*w_r + C_z*z, R_q' = R_I(theta)*q'\n");
   std::printf("  rows: %s (spherical wheels add none)\n", nameList(wheels, rc.wheel_index).c_str());
   printMatrix("J_q", rc.J_q);
   printMatrix("C_q", rc.C_q);
@@ -108,20 +113,24 @@ void printModel(const std::vector<Wheel>& wheels) {
     printMatrix("C_z", rc.C_zeta);
   }
   if (rc.N_f + rc.N_d == static_cast<int>(rc.wheel_index.size()) && !rc.wheel_index.empty()) {
-    Eigen::MatrixXd merged_C = independentRows(rc.C_q);
+    Eigen::MatrixXd merged_C = independentRows(rc.C_q, tolerance);
     Eigen::MatrixXd A(rc.J_q.rows() + merged_C.rows(), 3);
     A << rc.J_q, merged_C;
     printMatrix("[J_q; independent rows of C_q]", A);
   }
 
-  const Mobility m = mobility(wheels);
+  const Mobility m = mobility(wheels, tolerance);
   std::printf("\nC_1: sliding rows that bind the chassis (%s)\n",
               m.C_1_wheel.empty() ? "none" : nameList(wheels, m.C_1_wheel).c_str());
   printMatrix("C_1", m.C_1);
+  const Eigen::VectorXd sigma = singularValues(m.C_1);
+  std::printf("singular values of C_1:");
+  for (int i = 0; i < sigma.size(); ++i) std::printf(" %g", clean(sigma(i)));
+  std::printf("  (rank counts those above %g x max(1, largest); --tolerance)\n", tolerance);
   std::printf("degree of mobility delta_m = 3 - rank(C_1) = 3 - %d = %d\n", m.rank_C_1, m.delta_m);
   std::printf("steerability delta_s = rank(C_1) - rank(C_1f) = %d, maneuverability delta_M = %d\n",
               m.delta_s, m.delta_M);
-  std::printf("allowed motions (robot frame, columns of [x'_R y'_R theta']):\n");
+  std::printf("allowed motions (null space of C_1, each [x'_R y'_R theta'] in the robot frame):\n");
   if (m.allowed_motions.cols() == 0) std::printf("  none: the wheels block every motion\n");
   for (int j = 0; j < m.allowed_motions.cols(); ++j) {
     const Eigen::Vector3d v = m.allowed_motions.col(j);
@@ -162,9 +171,11 @@ bool parseType(const std::string& s, WheelType* type) {
 
 /// Reads the YAML wheel list; each error goes to stderr naming the file, wheel and key.
 bool loadWheels(const std::string& path, std::vector<Wheel>* wheels) {
+  std::string text;
+  if (!readFile(path, &text)) return false;
   YAML::Node root;
   try {
-    root = YAML::LoadFile(path);
+    root = YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::fprintf(stderr, "wheel_model: %s: %s\n", path.c_str(), e.what());
     return false;
@@ -174,8 +185,8 @@ bool loadWheels(const std::string& path, std::vector<Wheel>* wheels) {
                  path.c_str());
     return false;
   }
-  const std::set<std::string> keys = {"name", "type", "l", "phi", "alpha", "beta",
-                                      "r", "d", "r_rp", "measured"};
+  const std::set<std::string> keys = {"name", "type", "l", "phi",  "alpha",
+                                      "beta", "r",    "d", "r_rp", "measured"};
   bool ok = true;
   for (size_t i = 0; i < root.size(); ++i) {
     const YAML::Node n = root[i];
@@ -216,26 +227,30 @@ bool loadWheels(const std::string& path, std::vector<Wheel>* wheels) {
       error(e.what());
       continue;
     }
-    for (const std::string& e : w.validate()) error(e);
+    for (const std::string& e : w.validate()) {
+      std::fprintf(stderr, "wheel_model: %s: %s\n", path.c_str(), e.c_str());
+      ok = false;
+    }
     wheels->push_back(w);
   }
   return ok;
 }
 
-int runYaml(const std::string& path) {
+int runYaml(const std::string& path, double tolerance) {
   std::vector<Wheel> wheels;
   if (!loadWheels(path, &wheels)) return 1;
   std::printf("robot: %s (%zu wheels)\n", path.c_str(), wheels.size());
-  printModel(wheels);
+  printModel(wheels, tolerance);
   return 0;
 }
 
 int runUrdf(const std::string& path, const std::string& right, const std::string& left,
-            const std::string& base_frame) {
+            const std::string& base_frame, double tolerance) {
   std::string xml;
   if (!readFile(path, &xml)) return 1;
   UrdfOptions options;
   options.base_frame = base_frame;
+  options.tolerance = tolerance;
   const UrdfDiffDriveCheck check = checkDifferentialDrive(xml, right, left, options);
   const UrdfWheelModel& model = check.model;
   if (!model.ok()) {
@@ -251,7 +266,7 @@ int runUrdf(const std::string& path, const std::string& right, const std::string
   std::printf("joint_to_seed (w_seed = joint_to_seed * joint velocity): %s %+g, %s %+g\n",
               g.right.joint.c_str(), g.right.joint_to_seed, g.left.joint.c_str(),
               g.left.joint_to_seed);
-  printModel(model.wheels);
+  printModel(model.wheels, tolerance);
   if (!check.ok()) {
     std::fprintf(stderr, "wheel_model: %s: %s: %s\n", path.c_str(), toString(check.status),
                  check.message.c_str());
@@ -268,14 +283,8 @@ int main(int argc, char** argv) {
     usage();
     return argc < 2 ? 1 : 0;
   }
-  if (std::strcmp(argv[1], "--urdf") != 0) {
-    if (argc != 2) {
-      usage();
-      return 1;
-    }
-    return runYaml(argv[1]);
-  }
-  std::string urdf_path, right = "right_wheel_joint", left = "left_wheel_joint", base_frame;
+  std::string config, urdf_path, right = "right_wheel_joint", left = "left_wheel_joint";
+  std::string base_frame, tolerance_text;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     std::string* target = nullptr;
@@ -283,13 +292,34 @@ int main(int argc, char** argv) {
     if (arg == "--right-joint") target = &right;
     if (arg == "--left-joint") target = &left;
     if (arg == "--base-frame") target = &base_frame;
+    if (arg == "--tolerance") target = &tolerance_text;
+    if (!target && arg[0] != '-' && config.empty()) {
+      config = arg;
+      continue;
+    }
     if (!target || i + 1 >= argc) {
-      std::fprintf(stderr, "wheel_model: %s '%s'\n", target ? "missing value after" : "unknown "
-                   "option", arg.c_str());
+      std::fprintf(stderr, "wheel_model: %s '%s'\n",
+                   target ? "missing value after" : "unexpected argument", arg.c_str());
       usage();
       return 1;
     }
     *target = argv[++i];
   }
-  return runUrdf(urdf_path, right, left, base_frame);
+  if (config.empty() == urdf_path.empty()) {
+    std::fprintf(stderr, "wheel_model: give either CONFIG.yaml or --urdf FILE.urdf\n");
+    usage();
+    return 1;
+  }
+  double tolerance = urdf_path.empty() ? kRankTolerance : UrdfOptions().tolerance;
+  if (!tolerance_text.empty()) {
+    char* end = nullptr;
+    tolerance = std::strtod(tolerance_text.c_str(), &end);
+    if (*end != '\0' || !(tolerance > 0.0) || !std::isfinite(tolerance)) {
+      std::fprintf(stderr, "wheel_model: --tolerance '%s' must be a number > 0\n",
+                   tolerance_text.c_str());
+      return 1;
+    }
+  }
+  return urdf_path.empty() ? runYaml(config, tolerance)
+                           : runUrdf(urdf_path, right, left, base_frame, tolerance);
 }

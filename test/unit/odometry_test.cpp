@@ -1,12 +1,13 @@
 // Odometry: exact arcs (closed-form circle, straight line, tiny Δθ), the windowed twist
 // (exact for constant speed, lag window/2 on a ramp, no spikes from uneven intervals),
 // baseline and reset handling, sample status, and the covariances.
+#include "diff_drive_can/odometry.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/odometry.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -14,9 +15,10 @@ using diff_drive_can::test::uniform;
 
 namespace {
 
-constexpr double kPoseTol = 1e-9;   ///< [m], [rad]: exact arcs after 1e5 steps
-constexpr double kTwistTol = 1e-9;  ///< [m/s], [rad/s]: exact means over the window
-constexpr int64_t kMs = 1000000;    ///< [ns]
+constexpr double kPoseTol = 1e-9;       ///< [m], [rad]: exact arcs after 1e4–1e5 steps
+constexpr double kExactArcTol = 1e-11;  ///< [m], [rad]: circle, compensated sums (~1e-14 seen)
+constexpr double kTwistTol = 1e-9;      ///< [m/s], [rad/s]: exact means over the window
+constexpr int64_t kMs = 1000000;        ///< [ns]
 constexpr double kPi = 3.14159265358979323846;
 
 OdometryParameters params(double r_D = 0.05, double r_E = 0.05, double b = 0.3,
@@ -61,7 +63,7 @@ TEST(Odometry, ConstantIncrementsDriveTheClosedFormCircle) {
     double r_D, r_E, b, dphi_D, dphi_E, x0, y0, th0;
   };
   const Case cases[] = {{0.05, 0.05, 0.3, 0.02, 0.01, 0.0, 0.0, 0.0},
-                        {0.05, 0.05, 0.3, 0.011, 0.009, 1.0, -2.0, 2.5},     // R = 1.5 m
+                        {0.05, 0.05, 0.3, 0.011, 0.009, 1.0, -2.0, 2.5},    // R = 1.5 m
                         {0.1, 0.098, 0.5, 0.01, 0.00997, -3.0, 4.0, -1.0},  // R ≈ 9.7 m
                         {0.05, 0.05, 0.3, -0.01, 0.01, 0.0, 0.0, 0.3}};     // on the spot
   const int N = 100000;
@@ -75,9 +77,9 @@ TEST(Odometry, ConstantIncrementsDriveTheClosedFormCircle) {
     const double ds = (c.r_D * c.dphi_D + c.r_E * c.dphi_E) / 2.0;
     const double dth = (c.r_D * c.dphi_D - c.r_E * c.dphi_E) / c.b;
     const double Theta = N * dth, R = ds / dth;
-    EXPECT_NEAR(odom.x(), c.x0 + R * (std::sin(c.th0 + Theta) - std::sin(c.th0)), kPoseTol);
-    EXPECT_NEAR(odom.y(), c.y0 - R * (std::cos(c.th0 + Theta) - std::cos(c.th0)), kPoseTol);
-    EXPECT_NEAR(wrap(odom.heading() - (c.th0 + Theta)), 0.0, kPoseTol);
+    EXPECT_NEAR(odom.x(), c.x0 + R * (std::sin(c.th0 + Theta) - std::sin(c.th0)), kExactArcTol);
+    EXPECT_NEAR(odom.y(), c.y0 - R * (std::cos(c.th0 + Theta) - std::cos(c.th0)), kExactArcTol);
+    EXPECT_NEAR(wrap(odom.heading() - (c.th0 + Theta)), 0.0, kExactArcTol);
     EXPECT_LE(std::abs(odom.heading()), kPi);
   }
 }
@@ -97,7 +99,8 @@ TEST(Odometry, StraightLineAndTinyRotationLoseNoPrecision) {
 
   // Δθ = 2⁻⁴⁰ ≈ 9.1e-13 rad per step: dyadic r = 1/16 m, b = 1/4 m, Δφ_E = 2⁻⁷ rad,
   // Δφ_D = 2⁻⁷ + 2⁻³⁸ rad make Δs = r·(Δφ_D + Δφ_E)/2 ≈ 2⁻¹¹ m and Δθ = r·(Δφ_D − Δφ_E)/b
-  // exact in floating point, so only the pose integration can lose precision (R ≈ 2²⁹ m). The chord of the arc with Θ = N·Δθ is
+  // exact in floating point, so only the pose integration can lose precision (R ≈ 2²⁹ m). The chord
+  // of the arc with Θ = N·Δθ is
   //   x = L·sinc(Θ) = L·(1 − Θ²/6 + …),  y = L·(1 − cosΘ)/Θ = L·Θ/2·(1 − Θ²/12 + …);
   // with Θ ≈ 1.8e-8 the corrections are < 1e-16 relative, so x = L and y = L·Θ/2. A form
   // dividing by Δθ, R·(sin(θ+Δθ) − sinθ), would lose ~R·1e-16 ≈ 5e-8 m per step here.
@@ -348,4 +351,20 @@ TEST(Odometry, TwistCovarianceFromTheWindowEnds) {
   EXPECT_NEAR(C(0, 0), r * r * s2 / (T * T), 1e-9 * C(0, 0));
   EXPECT_NEAR(C(1, 1), 4.0 * s2 * r * r / (b * b * T * T), 1e-9 * C(1, 1));
   EXPECT_NEAR(C(0, 1), 0.0, 1e-12 * C(0, 0));
+}
+
+TEST(Odometry, RepeatedBaselineDoesNotInflateTheCovariance) {
+  // A baseline reading adds its quantisation once: setBaseline() repeated before any update
+  // (a node re-baselining on several consecutive restart flags) changes nothing; a new
+  // baseline after motion adds the new reading's error.
+  OdometryParameters p = params();
+  p.encoder_resolution = 2.0 * kPi / 1024.0;
+  Odometry once(p), thrice(p);
+  once.setBaseline(0);
+  for (int i = 0; i < 3; ++i) thrice.setBaseline(i * kMs);
+  EXPECT_TRUE(once.poseCovariance().isApprox(thrice.poseCovariance(), 1e-15));
+  thrice.update(0.01, 0.01, 5 * kMs);
+  const double var_theta = thrice.poseCovariance()(2, 2);
+  thrice.setBaseline(6 * kMs);
+  EXPECT_NEAR(thrice.poseCovariance()(2, 2), 1.5 * var_theta, 1e-12 * var_theta);
 }

@@ -2,13 +2,14 @@
 // example, omnidirectional castor and Swedish robots (inverse then forward kinematics), the
 // degenerate Swedish β = 90° wheel, bicycle and Ackermann steering, and the seed's table of
 // 1–4-wheel configurations with their degree of mobility δ_m and steerability δ_s.
+#include "diff_drive_can/robot_constraints.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "diff_drive_can/diff_drive_kinematics.h"
 #include "diff_drive_can/frames.h"
-#include "diff_drive_can/robot_constraints.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -39,8 +40,7 @@ Wheel wheelAt(WheelType type, const std::string& name, double x, double y, doubl
   return placeWheel(makeWheel(type, name, 0, 0, 0, r), Eigen::Vector2d(x, y), psi);
 }
 
-Wheel castorAt(const std::string& name, double x, double y, double psi, double d,
-               double r = 0.03) {
+Wheel castorAt(const std::string& name, double x, double y, double psi, double d, double r = 0.03) {
   return placeCastor(makeWheel(WheelType::kCastor, name, 0, 0, 0, r), Eigen::Vector2d(x, y), psi,
                      d);
 }
@@ -182,10 +182,9 @@ TEST(RobotConstraints, CastorOnlyRobotIsOmnidirectional) {
   // Four driven castors at the corners of a 0.4 m × 0.3 m chassis, swivels at mixed angles and
   // offsets of both signs: no sliding row binds the chassis (C_1 empty, δ_m = 3), and for every
   // motion there are ω_r and α' (the seed), which give the motion back through the rolling rows.
-  const std::vector<Wheel> wheels = {castorAt("fl", 0.2, 0.15, deg(10), 0.03),
-                                     castorAt("fr", 0.2, -0.15, deg(80), -0.02),
-                                     castorAt("rl", -0.2, 0.15, deg(-45), 0.04),
-                                     castorAt("rr", -0.2, -0.15, deg(135), 0.03)};
+  const std::vector<Wheel> wheels = {
+      castorAt("fl", 0.2, 0.15, deg(10), 0.03), castorAt("fr", 0.2, -0.15, deg(80), -0.02),
+      castorAt("rl", -0.2, 0.15, deg(-45), 0.04), castorAt("rr", -0.2, -0.15, deg(135), 0.03)};
   const Mobility m = mobility(wheels);
   EXPECT_EQ(m.C_1.rows(), 0);
   EXPECT_EQ(m.delta_m, 3);
@@ -213,8 +212,8 @@ TEST(RobotConstraints, ThreeSwedishWheelsAt120DegreesAreOmnidirectional) {
   // [sinφ, −cosφ, −l] are independent, the rollers take the radial motion (ω_rp free).
   std::vector<Wheel> wheels;
   for (double phi_deg : {0.0, 120.0, 240.0}) {
-    Wheel w = makeWheel(WheelType::kSwedish, "sw" + std::to_string(int(phi_deg)), 0.2,
-                        deg(phi_deg), 0.0, 0.04);
+    Wheel w = makeWheel(WheelType::kSwedish, "sw" + std::to_string(int(phi_deg)), 0.2, deg(phi_deg),
+                        0.0, 0.04);
     w.r_rp = 0.008;
     wheels.push_back(w);
   }
@@ -285,11 +284,11 @@ namespace {
 
 /// Rear fixed wheels at (0, ±w/2), front steered wheels at (L, ±w/2) steered by δ_L, δ_R.
 std::vector<Wheel> car(double L, double w, double delta_left, double delta_right) {
-  return {wheelAt(WheelType::kFixedStandard, "rear_left", 0, w / 2, deg(90), 0.3),
-          wheelAt(WheelType::kFixedStandard, "rear_right", 0, -w / 2, deg(90), 0.3),
-          wheelAt(WheelType::kSteeredStandard, "front_left", L, w / 2, deg(90) + delta_left, 0.3),
-          wheelAt(WheelType::kSteeredStandard, "front_right", L, -w / 2, deg(90) + delta_right,
-                  0.3)};
+  return {
+      wheelAt(WheelType::kFixedStandard, "rear_left", 0, w / 2, deg(90), 0.3),
+      wheelAt(WheelType::kFixedStandard, "rear_right", 0, -w / 2, deg(90), 0.3),
+      wheelAt(WheelType::kSteeredStandard, "front_left", L, w / 2, deg(90) + delta_left, 0.3),
+      wheelAt(WheelType::kSteeredStandard, "front_right", L, -w / 2, deg(90) + delta_right, 0.3)};
 }
 
 }  // namespace
@@ -305,7 +304,7 @@ TEST(RobotConstraints, AckermannCarHasOneDegreeOfMobility) {
     const Mobility m = mobility(wheels);
     EXPECT_EQ(m.rank_C_1f, 1) << R;  // the two rear sliding rows are one
     EXPECT_EQ(m.delta_m, 1) << R;
-    EXPECT_EQ(m.delta_s, 1) << R;    // rank C_1 − rank C_1f = 2 − 1
+    EXPECT_EQ(m.delta_s, 1) << R;  // rank C_1 − rank C_1f = 2 − 1
     ASSERT_EQ(m.allowed_motions.cols(), 1);
     EXPECT_TRUE(m.allowed_motions.isApprox(Eigen::Vector3d(1, 0, 1 / R), 1e-12));
     const Eigen::Vector3d q_dot = 5.0 * m.allowed_motions.col(0);
@@ -324,9 +323,10 @@ TEST(RobotConstraints, WrongSteeringPairBlocksEveryMotion) {
   EXPECT_EQ(m.rank_C_1, 3);
   EXPECT_EQ(m.delta_m, 0);
   EXPECT_EQ(m.allowed_motions.cols(), 0);
-  const double sigma_min = Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::FullPivHouseholderQRPreconditioner>(m.C_1)
-                               .singularValues()
-                               .minCoeff();
+  const double sigma_min =
+      Eigen::JacobiSVD<Eigen::MatrixXd, Eigen::FullPivHouseholderQRPreconditioner>(m.C_1)
+          .singularValues()
+          .minCoeff();
   ASSERT_GT(sigma_min, 1e-3);
   for (int k = 0; k < kRandomTrials; ++k) {
     const Eigen::Vector3d q_dot_R = randomTwist();
@@ -340,8 +340,7 @@ TEST(RobotConstraints, WrongSteeringPairBlocksEveryMotion) {
     const ForwardKinematics fk = forwardKinematics(wheels, 0.0, omega);
     EXPECT_EQ(fk.status, KinematicsStatus::kInconsistent);
   }
-  EXPECT_EQ(inverseKinematics(wheels, 0.0, Eigen::Vector3d::Zero()).status,
-            KinematicsStatus::kOk);
+  EXPECT_EQ(inverseKinematics(wheels, 0.0, Eigen::Vector3d::Zero()).status, KinematicsStatus::kOk);
 }
 
 TEST(RobotConstraints, SphericalWheelFollowsTheMotion) {
@@ -473,7 +472,8 @@ std::vector<SeedConfiguration> seedTable() {
       {"bicycle",
        {wheelAt(WheelType::kFixedStandard, "rear", 0, 0, deg(90)),
         wheelAt(WheelType::kSteeredStandard, "front", 1.0, 0, deg(100))},
-       1, 1},
+       1,
+       1},
       // 2 wheels: differential drive, the seed's example → (2, 0).
       {"differential_two_wheels", diffDrive(), 2, 0},
       // 3 wheels: centred differential drive with a third support point.

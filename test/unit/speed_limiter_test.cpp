@@ -1,11 +1,12 @@
 // SpeedLimiter and TwistLimiter against closed-form limited profiles: the acceleration ramp,
 // the jerk-limited S-curve, the jerk bound per period, stopping without backing up, NaN.
+#include "diff_drive_can/speed_limiter.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/speed_limiter.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -101,8 +102,8 @@ TEST(SpeedLimiterParameters, ValidateNamesTheOffendingParameter) {
       &SpeedLimiterParameters::min_velocity,     &SpeedLimiterParameters::max_velocity,
       &SpeedLimiterParameters::min_acceleration, &SpeedLimiterParameters::max_acceleration,
       &SpeedLimiterParameters::min_jerk,         &SpeedLimiterParameters::max_jerk};
-  const char* names[] = {"min_velocity", "max_velocity", "min_acceleration",
-                         "max_acceleration", "min_jerk", "max_jerk"};
+  const char* names[] = {"min_velocity",     "max_velocity", "min_acceleration",
+                         "max_acceleration", "min_jerk",     "max_jerk"};
   for (int i = 0; i < 6; ++i) {
     for (bool enabled : {true, false}) {
       bad = p;
@@ -110,8 +111,7 @@ TEST(SpeedLimiterParameters, ValidateNamesTheOffendingParameter) {
       bad.*fields[i] = nan;
       const auto errors = bad.validate("linear/x/");
       ASSERT_EQ(errors.size(), 1u) << names[i];
-      EXPECT_TRUE(mentions(errors, std::string("linear/x/") + names[i] + " = nan"))
-          << errors[0];
+      EXPECT_TRUE(mentions(errors, std::string("linear/x/") + names[i] + " = nan")) << errors[0];
     }
   }
   // Infinity only matters for an enabled limit.
@@ -221,7 +221,7 @@ TEST(SpeedLimiter, StoppingUnderJerkLimitsNeverBacksUpNorOscillates) {
     for (int k = 1; k <= 1225; ++k) {
       const double v = limiter.limit(0.0, dt);
       ASSERT_LE(std::abs(v), std::abs(v_prev)) << "k = " << k;  // monotone
-      ASSERT_GE(v * v0, 0.0) << "k = " << k;                     // no sign change
+      ASSERT_GE(v * v0, 0.0) << "k = " << k;                    // no sign change
       ASSERT_NEAR(std::abs(v), std::abs(v0) - curve.v(k * dt), kProfileTol);
       if (k * dt > curve.T) {
         ASSERT_EQ(v, 0.0) << "k = " << k;
@@ -353,8 +353,8 @@ TEST(TwistLimiter, PreserveTurningRadiusScalesBothAxes) {
   }
   p.preserve_turning_radius = false;
   TwistLimiter independent(p);
-  EXPECT_TRUE(independent.limit(Eigen::Vector2d(2.0, 1.0), 0.01).isApprox(
-      Eigen::Vector2d(1.0, 1.0)));
+  EXPECT_TRUE(
+      independent.limit(Eigen::Vector2d(2.0, 1.0), 0.01).isApprox(Eigen::Vector2d(1.0, 1.0)));
 }
 
 TEST(TwistLimiter, AccelerationIsTheDerivativeReferenceAndNaNBrakes) {

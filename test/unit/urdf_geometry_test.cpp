@@ -2,17 +2,17 @@
 // (b = 0.30 m, r = 0.05 m, the seed's differential-drive matrices, inertials = robot.yaml),
 // the full transform chain, the joint-axis sign, and one error per kind of bad URDF, each
 // naming the offending joint.
+#include "diff_drive_can/urdf_geometry.h"
+
 #include <gtest/gtest.h>
+#include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-#include <urdf_parser/urdf_parser.h>
-
 #include "diff_drive_can/diff_drive_kinematics.h"
 #include "diff_drive_can/robot_parameters.h"
-#include "diff_drive_can/urdf_geometry.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -81,8 +81,8 @@ struct TestRobot {
       << "</joint><link name=\"base_link\"/>"
       << wheel("right", right_type, right_xyz, right_rpy, right_axis, right_collision_rpy,
                right_geometry, true)
-      << wheel("left", left_type, left_xyz, left_rpy, left_axis, left_collision_rpy,
-               left_geometry, left_collision)
+      << wheel("left", left_type, left_xyz, left_rpy, left_axis, left_collision_rpy, left_geometry,
+               left_collision)
       << extra << "</robot>";
     return s.str();
   }
@@ -95,8 +95,8 @@ std::string extraWheel(const std::string& name, const std::string& xyz, const st
   s << "<joint name=\"" << name << "_joint\" type=\"continuous\"><parent link=\"base_link\"/>"
     << "<child link=\"" << name << "\"/><origin xyz=\"" << xyz << "\" rpy=\"0 0 0\"/>"
     << "<axis xyz=\"" << axis << "\"/></joint><link name=\"" << name << "\"><collision>"
-    << "<origin xyz=\"0 0 0\" rpy=\"" << collision_rpy << "\"/><geometry>"
-    << cylinder(radius, 0.02) << "</geometry></collision></link>";
+    << "<origin xyz=\"0 0 0\" rpy=\"" << collision_rpy << "\"/><geometry>" << cylinder(radius, 0.02)
+    << "</geometry></collision></link>";
   return s.str();
 }
 
@@ -252,6 +252,27 @@ TEST(UrdfGeometry, FullTransformChainIsUsed) {
   EXPECT_TRUE(g.axle_centre.isApprox(Eigen::Vector2d(0.1, 0.0), kUrdfTol));
 }
 
+TEST(UrdfGeometry, RoundedAnglesOfATypicalUrdfAreAccepted) {
+  // rpy written as 1.5708 (3.7e-6 rad off π/2) and a mirrored left wheel (yaw 3.1416, axis
+  // 0 −1 0 → R_z(3.1416)·[0 −1 0] ≈ [−7e-6, 1, 0] = +ŷ in the base: joint_to_seed = +1) are
+  // within the default 1e-3 tolerance; the model then holds the ideal coaxial pair, so δ_m = 2.
+  TestRobot robot;
+  robot.right_collision_rpy = robot.left_collision_rpy = "1.5708 0 0";
+  robot.left_rpy = "0 0 3.1416";
+  robot.left_axis = "0 -1 0";
+  const UrdfDiffDriveCheck check = checkDifferentialDrive(robot.xml(), kRight, kLeft);
+  ASSERT_TRUE(check.ok()) << check.message;
+  EXPECT_EQ(check.model.drive.left.joint_to_seed, 1.0);
+  EXPECT_NEAR(check.model.drive.geometry.b, 0.30, 1e-9);
+  EXPECT_EQ(check.mobility.delta_m, 2);
+  EXPECT_NEAR(check.model.wheels[1].alpha, 0.0, kMachineTol);
+  // With a strict tolerance the 3.7e-6 rad misalignment of the cylinders is refused.
+  UrdfOptions strict;
+  strict.tolerance = 1e-7;
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft, strict),
+              UrdfStatus::kBadWheelGeometry, kRight);
+}
+
 TEST(UrdfGeometry, RadiusFromASphere) {
   TestRobot robot;
   robot.right_geometry = "<sphere radius=\"0.06\"/>";
@@ -310,8 +331,8 @@ TEST(UrdfGeometryErrors, AxisNotParallelToTheAxle) {
 TEST(UrdfGeometryErrors, CylinderNotAlongTheJointAxis) {
   TestRobot robot;
   robot.right_collision_rpy = "0 0 0";  // cylinder standing upright
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft),
-              UrdfStatus::kBadWheelGeometry, kRight);
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadWheelGeometry,
+              kRight);
 }
 
 TEST(UrdfGeometryErrors, JointTypeGeometryBaseChainAndParse) {
@@ -352,8 +373,8 @@ TEST(UrdfDifferentialDriveCheck, ThirdFixedWheelTurned90DegreesIsRefused) {
   // A front wheel at x = 0.12 m rolling about x (turned 90°): contact (0.12, 0), ψ = 0 →
   // sliding row [1 0 0]; with the axle's [0 1 0] rank C_1 = 2, δ_m = 1.
   TestRobot robot;
-  robot.extra = extraWheel("front_wheel", "0.12 0 -0.025", "1 0 0", "0 1.5707963267948966 0",
-                           0.025);
+  robot.extra =
+      extraWheel("front_wheel", "0.12 0 -0.025", "1 0 0", "0 1.5707963267948966 0", 0.025);
   const UrdfDiffDriveCheck check = checkDifferentialDrive(robot.xml(), kRight, kLeft);
   expectError(check, UrdfStatus::kNotDifferentialDrive, "front_wheel_joint");
   EXPECT_EQ(check.mobility.delta_m, 1);

@@ -1,12 +1,13 @@
 // The seed's wheel rows: the differential-drive example's numbers, the geometry behind the
 // signs (contact-point velocity projected on the axle and the rolling direction), the castor's
 // d·α' term, the Swedish wheel's β (β = 0 and β = 90°), and the placement helpers.
+#include "diff_drive_can/wheel_constraints.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "diff_drive_can/frames.h"
-#include "diff_drive_can/wheel_constraints.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -72,8 +73,8 @@ TEST(WheelConstraints, SeedSignsAreTheContactVelocityOnAxleAndRollingDirection) 
     const Eigen::Vector2d v_P =
         pointVelocity(q_dot_R, l * Eigen::Vector2d(std::cos(phi), std::sin(phi)));
     const WheelConstraintRows rows = fixedStandardRows(l, phi, alpha, 0.1, 0.0);
-    EXPECT_NEAR(rows.sliding.a.dot(q_dot_R),
-                Eigen::Vector2d(std::cos(psi), std::sin(psi)).dot(v_P), kMachineTol);
+    EXPECT_NEAR(rows.sliding.a.dot(q_dot_R), Eigen::Vector2d(std::cos(psi), std::sin(psi)).dot(v_P),
+                kMachineTol);
     EXPECT_NEAR(rows.rolling.a.dot(q_dot_R),
                 Eigen::Vector2d(std::sin(psi), -std::cos(psi)).dot(v_P), kMachineTol);
   }

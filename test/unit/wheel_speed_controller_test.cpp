@@ -1,5 +1,7 @@
 // WheelSpeedController: W_ref by hand, feed-forward against the seed's dynamics and state
 // equation, closed loop on a perturbed model, saturation with anti-windup, reset, bad input.
+#include "diff_drive_can/wheel_speed_controller.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include "diff_drive_can/robot_dynamics.h"
 #include "diff_drive_can/speed_limiter.h"
 #include "diff_drive_can/state_equation.h"
-#include "diff_drive_can/wheel_speed_controller.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -257,8 +258,7 @@ TEST(WheelSpeedController, ResetZeroesEveryIntegrator) {
   // A persistent 0.5 rad/s error on both wheels (W_ref = (13, 7) rad/s, unsaturated).
   WheelSpeedController ctl(nominal(), gains());
   for (int k = 0; k < 50; ++k) {
-    ctl.update(Eigen::Vector2d(0.5, 1.0), Eigen::Vector2d::Zero(), Eigen::Vector2d(12.5, 6.5),
-               kDt);
+    ctl.update(Eigen::Vector2d(0.5, 1.0), Eigen::Vector2d::Zero(), Eigen::Vector2d(12.5, 6.5), kDt);
   }
   ASSERT_GT(ctl.integrator().cwiseAbs().minCoeff(), 0.0);
   ctl.reset();

@@ -1,0 +1,23 @@
+<!-- The simulated robot: motor_sim (two simulated motor controllers and the robot's dynamics)
+     on `can_interface` (default vcan0) plus everything of base.launch, in namespace `ns`.
+     Two robots under one roscore: ns:=robot1 can_interface:=vcan0 tf_prefix:=robot1/ and
+     ns:=robot2 can_interface:=vcan1 tf_prefix:=robot2/. -->
+<launch>
+  <arg name="ns" default="/"/>
+  <arg name="can_interface" default="vcan0"/>
+  <arg name="tf_prefix" default=""/>
+  <arg name="ground_truth_tf" default="false"/>
+
+  <include file="$(find diff_drive_can)/launch/base.launch">
+    <arg name="ns" value="$(arg ns)"/>
+    <arg name="can_interface" value="$(arg can_interface)"/>
+    <arg name="tf_prefix" value="$(arg tf_prefix)"/>
+  </include>
+  <group ns="$(arg ns)">
+    <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" required="true" output="screen">
+      <param name="publish_tf" value="$(arg ground_truth_tf)"/>
+      <param name="world_frame" value="$(arg tf_prefix)odom"/>
+      <param name="ground_truth_frame" value="$(arg tf_prefix)ground_truth"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,187 @@
+// odometry: wheel_states → Odometry (exact arc of q' = ᑫT_V·V over each encoder sample) →
+// nav_msgs/Odometry on `odom`, tf odom→base_link (switchable) and sensor_msgs/JointState of
+// the two wheel joints. Everything is stamped with the encoder sample's kernel receive time,
+// never this node's clock; a tf is never sent twice with one stamp. The first sample after
+// start, or after a controller returns, only sets the baseline. `reset_odometry`
+// (std_srvs/Empty) sets the pose to zero at the next sample, inside the callback thread that
+// integrates (single-threaded spinner).
+#include <diff_drive_can/WheelStates.h>
+#include <geometry_msgs/TransformStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <sensor_msgs/JointState.h>
+#include <std_srvs/Empty.h>
+#include <tf2_ros/transform_broadcaster.h>
+
+#include <cmath>
+
+#include "diff_drive_can/drive_geometry_config.h"
+#include "diff_drive_can/node_config.h"
+#include "diff_drive_can/odometry.h"
+#include "diff_drive_can/wheel_state_conversion.h"
+
+using namespace diff_drive_can;
+
+namespace {
+
+std::string stripLeadingSlash(std::string frame) {
+  while (!frame.empty() && frame.front() == '/') frame.erase(0, 1);
+  return frame;
+}
+
+/// Reads an optional 6-element covariance diagonal; empty vector when not given.
+bool readDiagonal(const ros::NodeHandle& pnh, const std::string& name, std::vector<double>& d) {
+  d.clear();
+  if (!pnh.hasParam(name)) return true;
+  if (!pnh.getParam(name, d) || d.size() != 6) {
+    ROS_FATAL_STREAM(pnh.resolveName(name) << " must be a list of 6 numbers");
+    return false;
+  }
+  for (double v : d) {
+    if (!std::isfinite(v) || v < 0) {
+      ROS_FATAL_STREAM(pnh.resolveName(name) << " entries must be finite and >= 0");
+      return false;
+    }
+  }
+  ROS_INFO_STREAM(pnh.resolveName(name) << " given: fixed covariance instead of propagated");
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "odometry");
+  ros::NodeHandle nh, pnh("~");
+
+  RobotParameters robot;
+  MotorDriverConfig link;
+  DriveGeometry drive;
+  double counts_per_rev = 0;
+  bool ok = loadRobotModel(nh, robot);
+  ok = loadCanLink(nh, link, counts_per_rev) && ok;
+  ok = loadDriveGeometry(nh, drive) && ok;
+  OdometryParameters params;
+  params.geometry = drive.geometry;
+  ok = readPositive(pnh, "velocity_window", params.velocity_window, params.velocity_window) && ok;
+  ok = readPositive(pnh, "slip_variance_rate", 1e-5, params.slip_variance_rate, true) && ok;
+  const std::string odom_frame = stripLeadingSlash(readParam<std::string>(pnh, "odom_frame_id", "odom"));
+  const std::string base_frame =
+      stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", "base_link"));
+  const bool enable_tf = readParam(pnh, "enable_odom_tf", true);
+  std::vector<double> pose_cov, twist_cov;
+  ok = readDiagonal(pnh, "pose_covariance_diagonal", pose_cov) && ok;
+  ok = readDiagonal(pnh, "twist_covariance_diagonal", twist_cov) && ok;
+  if (odom_frame.empty() || base_frame.empty() || odom_frame == base_frame) {
+    ROS_FATAL("~odom_frame_id '%s' and ~base_frame_id '%s' must be distinct, non-empty frames",
+              odom_frame.c_str(), base_frame.c_str());
+    ok = false;
+  }
+  const TicksPerRadian tpr(robot, counts_per_rev);
+  params.encoder_resolution = 0.5 * (1.0 / tpr.right + 1.0 / tpr.left);
+  for (const std::string& e : params.validate()) {
+    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
+    ok = false;
+  }
+  if (!ok) return 1;
+  ROS_INFO("odometry: twist over a %.3f s window, i.e. delayed by about %.3f s",
+           params.velocity_window, params.velocity_window / 2);
+
+  Odometry odometry(params);
+  bool reset_requested = false;
+  double last_right = 0, last_left = 0;
+  ros::Time last_tf_stamp;
+
+  ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("odom", 50);
+  ros::Publisher joints_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 50);
+  tf2_ros::TransformBroadcaster tf_broadcaster;
+  ros::ServiceServer reset_srv = nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+      "reset_odometry", [&](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
+        reset_requested = true;
+        return true;
+      });
+
+  ros::Subscriber sub = nh.subscribe<WheelStates>(
+      "wheel_states", 100,
+      [&](const WheelStates::ConstPtr& m) {
+        const int64_t stamp = static_cast<int64_t>(m->header.stamp.toNSec());
+        if (m->right.baseline || m->left.baseline || !odometry.hasBaseline()) {
+          odometry.setBaseline(stamp);
+        } else {
+          const OdometryStatus st =
+              odometry.update(m->right.position - last_right, m->left.position - last_left, stamp);
+          if (st == OdometryStatus::kNonFiniteInput) {
+            ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
+            return;
+          }
+        }
+        last_right = m->right.position;
+        last_left = m->left.position;
+        if (reset_requested) {
+          odometry.resetPose(0.0, 0.0, 0.0);
+          reset_requested = false;
+          ROS_INFO("odometry: pose reset");
+        }
+
+        const double th = odometry.heading();
+        nav_msgs::Odometry odom;
+        odom.header.stamp = m->header.stamp;
+        odom.header.frame_id = odom_frame;
+        odom.child_frame_id = base_frame;
+        odom.pose.pose.position.x = odometry.x();
+        odom.pose.pose.position.y = odometry.y();
+        odom.pose.pose.orientation.z = std::sin(th / 2);
+        odom.pose.pose.orientation.w = std::cos(th / 2);
+        odom.twist.twist.linear.x = odometry.linear();
+        odom.twist.twist.angular.z = odometry.angular();
+        // 6×6 row-major [x y z roll pitch yaw]; planar: z, roll, pitch are not estimated.
+        const Eigen::Matrix3d P = odometry.poseCovariance();
+        const Eigen::Matrix2d Q = odometry.twistCovariance();
+        const int pose_idx[3] = {0, 1, 5};
+        for (int i = 0; i < 3; ++i) {
+          for (int j = 0; j < 3; ++j) odom.pose.covariance[6 * pose_idx[i] + pose_idx[j]] = P(i, j);
+        }
+        const int twist_idx[2] = {0, 5};
+        for (int i = 0; i < 2; ++i) {
+          for (int j = 0; j < 2; ++j) odom.twist.covariance[6 * twist_idx[i] + twist_idx[j]] = Q(i, j);
+        }
+        for (int i : {2, 3, 4}) {
+          odom.pose.covariance[7 * i] = 1e6;   // unobserved by wheel odometry
+          odom.twist.covariance[7 * i] = 1e6;
+        }
+        odom.twist.covariance[7 * 1] = 1e-9;   // lateral speed is zero by the sliding constraint
+        if (!pose_cov.empty()) {
+          odom.pose.covariance.fill(0.0);
+          for (int i = 0; i < 6; ++i) odom.pose.covariance[7 * i] = pose_cov[i];
+        }
+        if (!twist_cov.empty()) {
+          odom.twist.covariance.fill(0.0);
+          for (int i = 0; i < 6; ++i) odom.twist.covariance[7 * i] = twist_cov[i];
+        }
+        odom_pub.publish(odom);
+
+        if (enable_tf && m->header.stamp != last_tf_stamp) {
+          last_tf_stamp = m->header.stamp;
+          geometry_msgs::TransformStamped t;
+          t.header = odom.header;
+          t.child_frame_id = base_frame;
+          t.transform.translation.x = odometry.x();
+          t.transform.translation.y = odometry.y();
+          t.transform.rotation = odom.pose.pose.orientation;
+          tf_broadcaster.sendTransform(t);
+        }
+
+        sensor_msgs::JointState joints;
+        joints.header.stamp = m->header.stamp;
+        joints.name = {drive.right_joint, drive.left_joint};
+        // ω_seed = joint_to_seed·q̇_joint and joint_to_seed = ±1 is its own inverse.
+        joints.position = {drive.right_joint_to_seed * m->right.position,
+                           drive.left_joint_to_seed * m->left.position};
+        joints.velocity = {drive.right_joint_to_seed * m->right.velocity,
+                           drive.left_joint_to_seed * m->left.velocity};
+        joints_pub.publish(joints);
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+
+  ros::spin();
+  return 0;
+}
