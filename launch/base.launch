@@ -8,6 +8,7 @@
   <arg name="urdf" default="$(find diff_drive_can)/urdf/diff_drive_can.urdf"/>
   <arg name="enable_odom_tf" default="true"/>
   <arg name="tf_prefix" default=""/>
+  <arg name="robot_state_publisher" default="true"/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(arg urdf)"/>
@@ -24,7 +25,7 @@
       <param name="base_frame_id" value="$(arg tf_prefix)base_link"/>
       <param name="enable_odom_tf" value="$(arg enable_odom_tf)"/>
     </node>
-    <node pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
+    <node if="$(arg robot_state_publisher)" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
       <param name="tf_prefix" value="$(arg tf_prefix)"/>
     </node>
   </group>

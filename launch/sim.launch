@@ -7,15 +7,21 @@
   <arg name="can_interface" default="vcan0"/>
   <arg name="tf_prefix" default=""/>
   <arg name="ground_truth_tf" default="false"/>
+  <arg name="robot_state_publisher" default="true"/>
+  <arg name="feedback_rate" default="200"/>
+  <arg name="watchdog_timeout" default="0.05"/>
 
   <include file="$(find diff_drive_can)/launch/base.launch">
     <arg name="ns" value="$(arg ns)"/>
     <arg name="can_interface" value="$(arg can_interface)"/>
     <arg name="tf_prefix" value="$(arg tf_prefix)"/>
+    <arg name="robot_state_publisher" value="$(arg robot_state_publisher)"/>
   </include>
   <group ns="$(arg ns)">
     <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" required="true" output="screen">
       <param name="publish_tf" value="$(arg ground_truth_tf)"/>
+      <param name="feedback_rate" value="$(arg feedback_rate)"/>
+      <param name="watchdog_timeout" value="$(arg watchdog_timeout)"/>
       <param name="world_frame" value="$(arg tf_prefix)odom"/>
       <param name="ground_truth_frame" value="$(arg tf_prefix)ground_truth"/>
     </node>

@@ -41,12 +41,12 @@ struct WheelChannelState {
   // Latest feedback sample.
   bool has_sample = false;  ///< a feedback frame was received since open()
   /// Odometry sets its baseline from the latest sample and integrates nothing; nor does
-  /// position_ticks move. A sample is a baseline when it is the first (since open()), the
-  /// first after a pause longer than feedback_timeout or after the stamps went backwards,
-  /// when no heartbeat came within heartbeat_timeout before its stamp, and when it is the
-  /// first sample after such a heartbeat-less one, after processIncoming() saw the
-  /// controller offline, or after a heartbeat reported ControllerState::boot (the
-  /// controller restarted its count).
+  /// position_ticks move. A sample is a baseline when it is the first (since open()) or its
+  /// stamp went backwards, when no heartbeat came within heartbeat_timeout before its stamp,
+  /// and when it is the first sample after such a heartbeat-less one, after
+  /// processIncoming() saw the heartbeats lapse, or after a heartbeat reported
+  /// ControllerState::boot (the controller restarted its count). Late feedback alone is not
+  /// a baseline: the tick counter is absolute, the motion across the gap is integrated.
   bool baseline = false;
   int32_t ticks = 0;           ///< raw encoder count [tick], wraps modulo 2^32
   int64_t position_ticks = 0;  ///< unwrapped count [tick]: first raw count + Σ tickDelta

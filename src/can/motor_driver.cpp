@@ -106,10 +106,10 @@ int MotorDriver::processIncoming(int64_t now_ns) {
                  {left_, left_was_online_, left_rebaseline_}};
   for (auto& w : wheels) {
     const bool online = w.wheel.online(now_ns);
-    if (w.was_online && !online) {
-      ++w.wheel.offline_events;
-      w.rebaseline = true;
-    }
+    if (w.was_online && !online) ++w.wheel.offline_events;
+    // Without heartbeats the controller may have restarted its count unseen: rebaseline.
+    // Late feedback alone (a stalled bus or sender) keeps the counter's continuity.
+    if (!w.wheel.heartbeatFresh(now_ns)) w.rebaseline = true;
     w.was_online = online;
   }
   return frames;
@@ -152,13 +152,15 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, con
   }
   ++wheel.feedback_frames;
   const int64_t gap_ns = stamp_ns - wheel.stamp_ns;
-  const bool continuous = wheel.has_sample && gap_ns >= 0 && gap_ns <= wheel.feedback_timeout_ns;
-  if (continuous && feedback.counter == wheel.counter && feedback.ticks == wheel.ticks) {
+  const bool continuous = wheel.has_sample && gap_ns >= 0;
+  if (continuous && gap_ns <= wheel.feedback_timeout_ns && feedback.counter == wheel.counter &&
+      feedback.ticks == wheel.ticks) {
     ++wheel.duplicate_feedback_frames;
     return;
   }
-  // A sample without a fresh heartbeat is a baseline, and so is the first one after it
-  // (back online). A sample after a pause is itself the first one back online.
+  // The tick counter is absolute, so a late sample still continues it. A sample is a baseline
+  // when it is the first, when the stamps went backwards, when the controller's heartbeats
+  // lapsed (it may have restarted unseen) or when it reported a restart (boot).
   const bool heartbeat_fresh = wheel.heartbeatFresh(stamp_ns);
   const bool baseline = !continuous || !heartbeat_fresh || rebaseline;
   rebaseline = !heartbeat_fresh;

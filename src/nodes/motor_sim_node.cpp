@@ -4,13 +4,18 @@
 // frames (0x180+id) at feedback_rate and heartbeats (0x700+id) at heartbeat_rate, as a real
 // controller would; a command watchdog brakes a wheel whose commands stop. The true pose and
 // twist go out as nav_msgs/Odometry on `ground_truth` (and optionally tf world→ground_truth).
-// One thread: absolute-deadline sleep, drain the socket, step, send.
+// One thread: sleep until a frame or the next event, advance the model to now, drain the
+// socket, send what is due.
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
+#include <poll.h>
+
+#include <algorithm>
+#include <array>
 #include <ctime>
 
 #include "diff_drive_can/can_protocol.h"
@@ -110,18 +115,45 @@ int main(int argc, char** argv) {
   const int64_t start_ns = monotonicNs();
   int64_t sim_ns = start_ns, next_feedback = start_ns, next_heartbeat = start_ns,
           next_truth = start_ns;
-  timespec wake;
-  clock_gettime(CLOCK_MONOTONIC, &wake);
   ros::Time last_truth_stamp;
+  std::array<BridgeMode, 2> mode{{BridgeMode::brake, BridgeMode::brake}};
+  Eigen::Vector2d E = Eigen::Vector2d::Zero();
+  uint8_t status[2] = {protocol::kStatusWatchdog, protocol::kStatusWatchdog};
 
   while (ros::ok()) {
-    wake.tv_nsec += dt_ns;
-    while (wake.tv_nsec >= 1000000000L) {
-      wake.tv_nsec -= 1000000000L;
-      ++wake.tv_sec;
+    // Sleep until a command frame arrives or the next event is due: a feedback, heartbeat or
+    // ground-truth time, or a watchdog expiry. (Waking only for events keeps the simulator
+    // cheap inside user-mode-linux, where every syscall is expensive.)
+    int64_t next_event = std::min({next_feedback, next_heartbeat, next_truth});
+    for (const SimController& c : ctl) {
+      const int64_t expiry = c.command_ns + watchdog_ns;
+      if (c.has_command && !(status[&c - ctl] & protocol::kStatusWatchdog)) {
+        next_event = std::min(next_event, expiry);
+      }
     }
-    clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &wake, nullptr);
+    const int64_t wait_ns = std::max<int64_t>(0, next_event - monotonicNs());
+    const timespec timeout{wait_ns / 1000000000, wait_ns % 1000000000};
+    pollfd pfd{can.fd(), POLLIN, 0};
+    if (pfd.fd >= 0) {
+      ppoll(&pfd, 1, &timeout, nullptr);
+    } else {
+      nanosleep(&timeout, nullptr);
+    }
     const int64_t now = monotonicNs();
+
+    // Model: advance to `now` with the bridge state that held until now, in fixed steps of
+    // 1/inner_rate and a last partial one, so the frames sent now sample the model at now.
+    int steps = 0;
+    while (sim_ns + dt_ns <= now && steps < kMaxCatchUpSteps) {
+      sim.step(mode, E, dt);
+      sim_ns += dt_ns;
+      ++steps;
+    }
+    if (sim_ns + dt_ns <= now) sim_ns = now;  // stalled longer than kMaxCatchUpSteps: skip
+    if (now > sim_ns) {
+      sim.step(mode, E, 1e-9 * static_cast<double>(now - sim_ns));
+      sim_ns = now;
+    }
 
     // Commands.
     if (!can.status().sendable() && can.checkLink() == LinkState::up) can.recover();
@@ -142,13 +174,12 @@ int main(int argc, char** argv) {
       }
     }
 
-    // Bridge modes: watchdog → brake; brake flag → brake; not enabled → coast.
-    std::array<BridgeMode, 2> mode;
-    Eigen::Vector2d E = Eigen::Vector2d::Zero();
-    uint8_t status[2] = {0, 0};
+    // Bridge modes from now on: watchdog → brake; brake flag → brake; not enabled → coast.
+    E.setZero();
     for (int i = 0; i < 2; ++i) {
       const SimController& c = ctl[i];
-      const bool fresh = c.has_command && now - c.command_ns <= watchdog_ns;
+      status[i] = 0;
+      const bool fresh = c.has_command && now - c.command_ns < watchdog_ns;
       if (!fresh) {
         mode[i] = BridgeMode::brake;
         status[i] |= protocol::kStatusWatchdog;
@@ -161,17 +192,6 @@ int main(int argc, char** argv) {
       } else {
         mode[i] = BridgeMode::coast;
       }
-    }
-
-    // Model: keep simulated time on the monotonic clock, in fixed steps.
-    int steps = 0;
-    while (sim_ns + dt_ns <= now && steps < kMaxCatchUpSteps) {
-      sim.step(mode, E, dt);
-      sim_ns += dt_ns;
-      ++steps;
-    }
-    if (sim_ns + dt_ns <= now) sim_ns = now;  // stalled longer than kMaxCatchUpSteps: skip
-    for (int i = 0; i < 2; ++i) {
       if (sim.saturated()[i]) status[i] |= protocol::kStatusSaturated;
       ctl[i].latched_errors |= status[i] & ~protocol::kStatusEnabled;
     }

@@ -288,7 +288,9 @@ TEST_F(MotorDriverOnVcan, CounterGapsCountLostFeedbackAndDuplicatesAreDropped) {
   EXPECT_EQ(driver_->right().lost_feedback_frames, 4u);
 }
 
-TEST_F(MotorDriverOnVcan, PauseLongerThanFeedbackTimeoutMakesTheNextSampleABaseline) {
+TEST_F(MotorDriverOnVcan, PauseLongerThanFeedbackTimeoutKeepsTheCountContinuous) {
+  // The tick counter is absolute: a late sample (stalled bus or sender) with the heartbeats
+  // still fresh continues it, so the motion across the gap is integrated, not lost.
   MotorDriverConfig config = vcanConfig();
   config.feedback_timeout = 0.03;
   config.heartbeat_timeout = 1.0;
@@ -301,13 +303,10 @@ TEST_F(MotorDriverOnVcan, PauseLongerThanFeedbackTimeoutMakesTheNextSampleABasel
   std::this_thread::sleep_for(std::chrono::milliseconds(60));
   ASSERT_TRUE(peer_.feedback(1, 5000, 2));
   ASSERT_TRUE(pumpRightSamples(*driver_, 3));
-  EXPECT_TRUE(driver_->right().baseline);
-  EXPECT_FALSE(driver_->right().has_previous);
-  EXPECT_EQ(driver_->right().position_ticks, 110) << "motion across the gap is not integrated";
-  ASSERT_TRUE(peer_.feedback(1, 5010, 3));
-  ASSERT_TRUE(pumpRightSamples(*driver_, 4));
   EXPECT_FALSE(driver_->right().baseline);
-  EXPECT_EQ(driver_->right().position_ticks, 120);
+  EXPECT_TRUE(driver_->right().has_previous);
+  EXPECT_EQ(driver_->right().position_ticks, 5000) << "motion across the gap is integrated";
+  EXPECT_EQ(driver_->right().previous_position_ticks, 110);
 }
 
 TEST_F(MotorDriverOnVcan, BootHeartbeatMakesTheNextSampleABaseline) {

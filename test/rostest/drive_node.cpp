@@ -1,0 +1,374 @@
+// Rostest on vcan, the closed loop: cmd_vel → base_controller → vcan → motor_sim → vcan →
+// base_controller → wheel_states → odometry, against motor_sim's ground truth. One scenario per
+// test case, in the order they run (they share the robot, each starts from rest).
+#include <diff_drive_can/ControllerState.h>
+#include <geometry_msgs/Twist.h>
+#include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <std_srvs/Empty.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <algorithm>
+#include <limits>
+#include <mutex>
+#include <thread>
+
+#include <unistd.h>
+
+#include "rostest_helpers.h"
+
+using diff_drive_can::test::waitFor;
+
+namespace {
+
+constexpr double kUmlTimeout = 60.0;   // [s] deadlines for conditions (UML is slow), not physics
+constexpr double kTwistTol = 0.02;     // relative, steady-state twist (issue: 2 %)
+constexpr double kSquarePosTol = 0.01; // [m] odometry vs ground truth after the 1 m square
+constexpr double kSquareYawTol = 1.0 * M_PI / 180.0;  // [rad]
+
+struct Pose2 {
+  double x = 0, y = 0, th = 0;
+};
+Pose2 poseOf(const nav_msgs::Odometry& o) {
+  const auto& q = o.pose.pose.orientation;
+  return {o.pose.pose.position.x, o.pose.pose.position.y,
+          std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))};
+}
+/// a⁻¹·b in SE(2): the pose b seen from a.
+Pose2 relative(const Pose2& a, const Pose2& b) {
+  const double c = std::cos(a.th), s = std::sin(a.th), dx = b.x - a.x, dy = b.y - a.y;
+  return {c * dx + s * dy, -s * dx + c * dy, std::remainder(b.th - a.th, 2 * M_PI)};
+}
+
+template <typename M>
+struct Latest {
+  std::mutex mutex;
+  M msg;
+  uint64_t count = 0;
+  std::vector<M> history;
+  bool keep_history = false;
+  void set(const M& m) {
+    std::lock_guard<std::mutex> l(mutex);
+    msg = m;
+    ++count;
+    if (keep_history) history.push_back(m);
+  }
+  M get() {
+    std::lock_guard<std::mutex> l(mutex);
+    return msg;
+  }
+  uint64_t n() {
+    std::lock_guard<std::mutex> l(mutex);
+    return count;
+  }
+  void record(bool on) {
+    std::lock_guard<std::mutex> l(mutex);
+    keep_history = on;
+    history.clear();
+  }
+  std::vector<M> recorded() {
+    std::lock_guard<std::mutex> l(mutex);
+    return history;
+  }
+};
+
+class DriveTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {}
+  void SetUp() override {
+    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { odom_.set(*m); });
+    truth_sub_ = nh_.subscribe<nav_msgs::Odometry>("ground_truth", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { truth_.set(*m); });
+    state_sub_ = nh_.subscribe<diff_drive_can::ControllerState>(
+        "controller_state", 100, [this](const diff_drive_can::ControllerState::ConstPtr& m) { state_.set(*m); });
+    cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+    spinner_.start();
+    startPublisher();
+    ASSERT_TRUE(waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kUmlTimeout))
+        << "odom " << odom_.n() << ", ground_truth " << truth_.n() << ", controller_state " << state_.n();
+    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout)) << "controllers never online";
+    stopAndWait();
+  }
+  void TearDown() override {
+    running_ = false;
+    if (publisher_.joinable()) publisher_.join();
+  }
+
+  /// Sets the (v, ω) the publisher thread sends at 50 Hz; `on` = false: publish nothing.
+  void command(double v, double w, bool on = true) {
+    v_ = v;
+    w_ = w;
+    publishing_ = on;
+  }
+  void startPublisher() {
+    running_ = true;
+    publisher_ = std::thread([this] {
+      ros::WallRate rate(50);
+      while (running_ && ros::ok()) {
+        if (publishing_) {
+          geometry_msgs::Twist t;
+          t.linear.x = v_;
+          t.angular.z = w_;
+          cmd_pub_.publish(t);
+        }
+        rate.sleep();
+      }
+    });
+  }
+  void stopAndWait() {
+    command(0, 0);
+    ASSERT_TRUE(waitFor([&] {
+      const auto t = truth_.get().twist.twist;
+      return std::abs(t.linear.x) < 1e-3 && std::abs(t.angular.z) < 1e-3;
+    }, kUmlTimeout)) << "robot does not come to rest";
+  }
+
+  ros::NodeHandle nh_;
+  ros::AsyncSpinner spinner_{2};
+  Latest<nav_msgs::Odometry> odom_, truth_;
+  Latest<diff_drive_can::ControllerState> state_;
+  Latest<geometry_msgs::TransformStamped> tf_;
+  ros::Subscriber odom_sub_, truth_sub_, state_sub_, tf_sub_;
+  ros::Publisher cmd_pub_;
+  std::thread publisher_;
+  std::atomic<bool> running_{false}, publishing_{false};
+  std::atomic<double> v_{0.0}, w_{0.0};
+};
+
+/// `timeout 120 <devel>/lib/diff_drive_can/base_controller`: the node binary sits next to this one.
+std::string baseControllerPath() {
+  char self[4096] = {0};
+  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
+  std::string dir = n > 0 ? std::string(self, n) : std::string();
+  dir = dir.substr(0, dir.rfind('/'));
+  return "timeout 120 " + dir + "/base_controller";
+}
+
+}  // namespace
+
+TEST_F(DriveTest, NanCommandKeepsTheRobotStoppedAndTheNodeAlive) {
+  const Pose2 before = poseOf(truth_.get());
+  command(std::nan(""), 0.5);
+  const uint64_t n0 = state_.n();
+  ASSERT_TRUE(waitFor([&] { return state_.n() > n0 + 100; }, kUmlTimeout));  // ≥ 1 s of periods
+  command(0.1, std::numeric_limits<double>::infinity());
+  const uint64_t n1 = state_.n();
+  ASSERT_TRUE(waitFor([&] { return state_.n() > n1 + 100; }, kUmlTimeout));
+  const Pose2 after = poseOf(truth_.get());
+  EXPECT_NEAR(std::hypot(after.x - before.x, after.y - before.y), 0.0, 1e-4);
+  EXPECT_NEAR(after.th - before.th, 0.0, 1e-4);
+  EXPECT_EQ(state_.get().linear_ref, 0.0);
+  EXPECT_EQ(state_.get().angular_ref, 0.0);
+  // The node still obeys a valid command afterwards.
+  command(0.2, 0.0);
+  EXPECT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.1; }, kUmlTimeout));
+  stopAndWait();
+}
+
+TEST_F(DriveTest, WheelSetpointsAreT_WVTimesVForTheUrdfGeometry) {
+  // urdf/diff_drive_can.urdf: wheels at y = ∓0.15 m → b = 0.30 m, r_D = r_E = 0.05 m.
+  // v = 0.3 m/s, ω = 0.5 rad/s: ω_D = (v + ω·b/2)/r_D = (0.3 + 0.075)/0.05 = 7.5 rad/s,
+  //                              ω_E = (v − ω·b/2)/r_E = (0.3 − 0.075)/0.05 = 4.5 rad/s.
+  command(0.3, 0.5);
+  ASSERT_TRUE(waitFor([&] {
+    const auto s = state_.get();
+    return s.linear_ref == 0.3 && s.angular_ref == 0.5;
+  }, kUmlTimeout));
+  const auto s = state_.get();
+  EXPECT_NEAR(s.right_speed_ref, 7.5, 1e-9);
+  EXPECT_NEAR(s.left_speed_ref, 4.5, 1e-9);
+  stopAndWait();
+}
+
+TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
+  const double v = 0.4, w = -0.8;
+  command(v, w);
+  // Limited ramp: 0.4/0.8 = 0.5 s (linear), 0.8/3.0 s (angular); then 12 time constants
+  // of the PI loop. Condition: the ground truth within the tolerance, then odometry too.
+  ASSERT_TRUE(waitFor([&] {
+    const auto t = truth_.get().twist.twist;
+    return std::abs(t.linear.x - v) < kTwistTol * v / 4 && std::abs(t.angular.z - w) < kTwistTol * std::abs(w) / 4;
+  }, kUmlTimeout)) << truth_.get().twist.twist.linear.x << " " << truth_.get().twist.twist.angular.z;
+  // Mean odometry twist over 1 s of encoder samples (its window-mean twist averaged again):
+  // it must match the command within 2 %, as the ground truth does.
+  odom_.record(true);
+  truth_.record(true);
+  const uint64_t n = odom_.n();
+  ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 100; }, kUmlTimeout));  // ≈ 1 s at 100 Hz
+  double v_odom = 0, w_odom = 0, v_truth = 0, w_truth = 0;
+  const auto od = odom_.recorded(), tr = truth_.recorded();
+  for (const auto& o : od) {
+    v_odom += o.twist.twist.linear.x / od.size();
+    w_odom += o.twist.twist.angular.z / od.size();
+  }
+  for (const auto& t : tr) {
+    v_truth += t.twist.twist.linear.x / tr.size();
+    w_truth += t.twist.twist.angular.z / tr.size();
+  }
+  EXPECT_NEAR(v_odom, v, kTwistTol * v);
+  EXPECT_NEAR(w_odom, w, kTwistTol * std::abs(w));
+  EXPECT_NEAR(v_truth, v, kTwistTol * v);
+  EXPECT_NEAR(w_truth, w, kTwistTol * std::abs(w));
+  truth_.record(false);
+  odom_.record(false);
+  stopAndWait();
+}
+
+TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
+  double a_max = 0;
+  ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("linear/x/max_acceleration", a_max));
+  // Odometry's twist is a mean over its window; its slope between samples a window apart is
+  // the mean acceleration there and may not exceed a_max (+5 % for the PI's tracking error).
+  odom_.record(true);
+  command(0.5, 0.0);
+  ASSERT_TRUE(waitFor([&] { return odom_.get().twist.twist.linear.x > 0.49; }, kUmlTimeout));
+  const auto h = odom_.recorded();
+  odom_.record(false);
+  double peak = 0;
+  constexpr size_t kLag = 10;  // samples: 0.1 s at the tests' 100 Hz feedback rate
+  for (size_t i = kLag; i < h.size(); ++i) {
+    const double dt = (h[i].header.stamp - h[i - kLag].header.stamp).toSec();
+    if (dt > 0) peak = std::max(peak, (h[i].twist.twist.linear.x - h[i - kLag].twist.twist.linear.x) / dt);
+  }
+  EXPECT_GT(peak, 0.5 * a_max) << "the step was not limited by acceleration at all?";
+  EXPECT_LE(peak, 1.05 * a_max);
+  stopAndWait();
+}
+
+TEST_F(DriveTest, NoCmdVelForTheTimeoutStopsTheRobot) {
+  double timeout = 0;
+  ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("cmd_vel_timeout", timeout));
+  command(0.3, 0.0);
+  ASSERT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.29; }, kUmlTimeout));
+  command(0, 0, false);  // silence, not a zero command
+  const ros::WallTime silent = ros::WallTime::now();
+  ASSERT_TRUE(waitFor([&] { return state_.get().cmd_vel_timed_out; }, kUmlTimeout));
+  EXPECT_GE((ros::WallTime::now() - silent).toSec(), timeout - 0.05);
+  ASSERT_TRUE(waitFor([&] { return std::abs(truth_.get().twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
+  // At standstill after the timeout the voltage is zero.
+  ASSERT_TRUE(waitFor([&] {
+    const auto s = state_.get();
+    return s.right_voltage == 0.0 && s.left_voltage == 0.0;
+  }, kUmlTimeout));
+}
+
+TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
+  tf_sub_ = nh_.subscribe<tf2_msgs::TFMessage>("/tf", 100, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
+    for (const auto& t : m->transforms) {
+      if (t.header.frame_id == "odom" && t.child_frame_id == "base_link") tf_.set(t);
+    }
+  });
+  command(0.2, 0.3);
+  ASSERT_TRUE(waitFor([&] { return tf_.n() > 50; }, kUmlTimeout));
+  // Every odom message has a tf with the same stamp and pose, never two tf with one stamp.
+  tf_.record(true);
+  odom_.record(true);
+  const uint64_t n = tf_.n();
+  ASSERT_TRUE(waitFor([&] { return tf_.n() > n + 50; }, kUmlTimeout));
+  const auto tfs = tf_.recorded();
+  const auto odoms = odom_.recorded();
+  tf_.record(false);
+  odom_.record(false);
+  for (size_t i = 1; i < tfs.size(); ++i) EXPECT_LT(tfs[i - 1].header.stamp, tfs[i].header.stamp);
+  ASSERT_GE(odoms.size(), 10u);
+  int inside = 0, matched = 0;
+  for (const auto& t : tfs) {
+    if (t.header.stamp < odoms.front().header.stamp || t.header.stamp > odoms.back().header.stamp) continue;
+    ++inside;  // recorded while odom was recorded too: its odom message must be there
+    for (const auto& o : odoms) {
+      if (o.header.stamp == t.header.stamp) {
+        EXPECT_DOUBLE_EQ(o.pose.pose.position.x, t.transform.translation.x);
+        ++matched;
+      }
+    }
+  }
+  EXPECT_GT(inside, 10);
+  EXPECT_EQ(matched, inside);
+  EXPECT_EQ(odoms.back().header.frame_id, "odom");
+  EXPECT_EQ(odoms.back().child_frame_id, "base_link");
+  stopAndWait();
+}
+
+TEST_F(DriveTest, OneMetreSquareOdometryMatchesGroundTruth) {
+  const Pose2 odom0 = poseOf(odom_.get()), truth0 = poseOf(truth_.get());
+  for (int side = 0; side < 4; ++side) {
+    // Straight 1 m by odometry, slowing down near the end.
+    const Pose2 start = poseOf(odom_.get());
+    ASSERT_TRUE(waitFor([&] {
+      const Pose2 p = relative(start, poseOf(odom_.get()));
+      const double left = 1.0 - p.x;
+      if (left <= 0.0005) return true;
+      command(std::clamp(1.5 * left, 0.02, 0.4), -2.0 * p.y - 1.0 * p.th);
+      return false;
+    }, kUmlTimeout));
+    stopAndWait();
+    const Pose2 corner = poseOf(odom_.get());
+    const Pose2 truth_corner = relative(truth0, poseOf(truth_.get()));
+    std::printf("square side %d: odometry (%.4f %.4f %.4f), ground truth (%.4f %.4f %.4f)\n", side,
+                relative(odom0, corner).x, relative(odom0, corner).y, relative(odom0, corner).th,
+                truth_corner.x, truth_corner.y, truth_corner.th);
+    ASSERT_TRUE(waitFor([&] {
+      const double left = M_PI / 2 - relative(corner, poseOf(odom_.get())).th;
+      if (left <= 0.001) return true;
+      command(0, std::clamp(2.0 * left, 0.05, 1.5));
+      return false;
+    }, kUmlTimeout));
+    stopAndWait();
+  }
+  // Both poses relative to where the square started: odometry must match the ground truth.
+  const Pose2 od = relative(odom0, poseOf(odom_.get())), tr = relative(truth0, poseOf(truth_.get()));
+  EXPECT_NEAR(od.x, tr.x, kSquarePosTol);
+  EXPECT_NEAR(od.y, tr.y, kSquarePosTol);
+  EXPECT_NEAR(std::remainder(od.th - tr.th, 2 * M_PI), 0.0, kSquareYawTol);
+  // And the square closed (the commands used odometry): back near the start.
+  EXPECT_LT(std::hypot(tr.x, tr.y), 0.05);
+}
+
+TEST_F(DriveTest, ResetOdometryZeroesThePose) {
+  command(0.2, 0.0);
+  ASSERT_TRUE(waitFor([&] { return std::abs(poseOf(odom_.get()).x) > 0.05; }, kUmlTimeout));
+  stopAndWait();
+  std_srvs::Empty srv;
+  ASSERT_TRUE(ros::service::waitForService("reset_odometry", ros::Duration(kUmlTimeout)));
+  ASSERT_TRUE(ros::service::call("reset_odometry", srv));
+  const uint64_t n = odom_.n();
+  ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kUmlTimeout));
+  const Pose2 p = poseOf(odom_.get());
+  EXPECT_NEAR(p.x, 0.0, 1e-6);
+  EXPECT_NEAR(p.y, 0.0, 1e-6);
+  EXPECT_NEAR(p.th, 0.0, 1e-6);
+}
+
+TEST_F(DriveTest, UrdfWithoutTheWheelJointsIsAStartupErrorWithNonZeroExit) {
+  // A second base_controller in its own namespace, with a URDF that lacks the wheel joints.
+  ros::NodeHandle bad("/bad_urdf");
+  bad.setParam("robot_description",
+               std::string("<robot name='no_wheels'><link name='base_link'/></robot>"));
+  const int rc = std::system((baseControllerPath() + " __ns:=/bad_urdf > /tmp/bad_urdf.log 2>&1").c_str());
+  ASSERT_TRUE(WIFEXITED(rc));
+  EXPECT_NE(WEXITSTATUS(rc), 0);
+  EXPECT_NE(WEXITSTATUS(rc), 124) << "the node did not exit on its own";
+  EXPECT_EQ(std::system("grep -q right_wheel_joint /tmp/bad_urdf.log"), 0)
+      << "the error must name the missing joint";
+  // A negative wheel radius override is refused too.
+  bad.setParam("robot_description", std::string());
+  ros::NodeHandle good("/neg_radius");
+  std::string urdf;
+  ASSERT_TRUE(nh_.getParam("robot_description", urdf));
+  good.setParam("robot_description", urdf);
+  good.setParam("drive/wheel_radius", -0.05);
+  const int rc2 = std::system((baseControllerPath() + " __ns:=/neg_radius > /tmp/neg_radius.log 2>&1").c_str());
+  ASSERT_TRUE(WIFEXITED(rc2));
+  EXPECT_NE(WEXITSTATUS(rc2), 0);
+  EXPECT_NE(WEXITSTATUS(rc2), 124);
+  EXPECT_EQ(std::system("grep -q 'wheel_radius = -0.05 must be' /tmp/neg_radius.log"), 0);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "drive_test");
+  return RUN_ALL_TESTS();
+}
