@@ -45,7 +45,7 @@ CONTROL_RATE = 50.0  # [Hz] cmd_vel publication rate
 PAUSE_AFTER_PATTERN = 1.0  # [s] standstill after each pattern
 MIN_LINEAR_SPEED = 0.05  # [m/s] lowest commanded speed of a straight before its end
 MIN_ANGULAR_SPEED = 0.1  # [rad/s] lowest commanded speed of a turn before its end
-LINEAR_SLOWDOWN_GAIN = 1.5  # [1/s] straight speed = gain · remaining distance (0.2 m ramp at 0.3 m/s)
+LINEAR_SLOWDOWN_GAIN = 1.5  # [1/s] straight speed = gain · remaining distance (0.2 m ramp)
 ANGULAR_SLOWDOWN_GAIN = 2.0  # [1/s] turn speed = gain · remaining angle (0.5 rad ramp at 1 rad/s)
 DISTANCE_TOLERANCE = 0.002  # [m] a straight ends when less than this remains
 HEADING_TOLERANCE = math.radians(0.3)  # [rad] a turn ends when less than this remains
@@ -379,9 +379,9 @@ def plot(summary, png_path, title="diff_drive_can run"):
     odom, truth, errors = summary["odom"], summary["truth"], summary["errors"]
     fig, (ax, ax_err) = plt.subplots(2, 1, figsize=(8, 10), gridspec_kw={"height_ratios": [3, 1]})
     ax.plot([s.x for s in truth], [s.y for s in truth], "-", color="tab:green", lw=2.5,
-            alpha=0.7, label="ground truth (world)")
+            alpha=0.7, label="ground truth")
     ax.plot([s.x for s in odom], [s.y for s in odom], "--", color="tab:blue", lw=1.5,
-            label="odometry (odom)")
+            label="odometry")
     ax.plot(truth[-1].x, truth[-1].y, "o", color="tab:green", label="end, ground truth")
     ax.plot(odom[-1].x, odom[-1].y, "x", color="tab:blue", ms=9, label="end, odometry")
     ax.plot(0.0, 0.0, "k+", ms=12, label="start")

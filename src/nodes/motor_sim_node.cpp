@@ -120,6 +120,22 @@ int main(int argc, char** argv) {
   Eigen::Vector2d E = Eigen::Vector2d::Zero();
   uint8_t status[2] = {protocol::kStatusWatchdog, protocol::kStatusWatchdog};
 
+  // Advances the model to t_ns [monotonic] in fixed steps of 1/inner_rate and a last partial
+  // one, so that a frame sent right after samples the model at the time it leaves.
+  auto advance = [&](int64_t t_ns) {
+    int steps = 0;
+    while (sim_ns + dt_ns <= t_ns && steps < kMaxCatchUpSteps) {
+      sim.step(mode, E, dt);
+      sim_ns += dt_ns;
+      ++steps;
+    }
+    if (sim_ns + dt_ns <= t_ns) sim_ns = t_ns;  // stalled longer than kMaxCatchUpSteps: skip
+    if (t_ns > sim_ns) {
+      sim.step(mode, E, 1e-9 * static_cast<double>(t_ns - sim_ns));
+      sim_ns = t_ns;
+    }
+  };
+
   while (ros::ok()) {
     // Sleep until a command frame arrives or the next event is due: a feedback, heartbeat or
     // ground-truth time, or a watchdog expiry. (Waking only for events keeps the simulator
@@ -141,19 +157,8 @@ int main(int argc, char** argv) {
     }
     const int64_t now = monotonicNs();
 
-    // Model: advance to `now` with the bridge state that held until now, in fixed steps of
-    // 1/inner_rate and a last partial one, so the frames sent now sample the model at now.
-    int steps = 0;
-    while (sim_ns + dt_ns <= now && steps < kMaxCatchUpSteps) {
-      sim.step(mode, E, dt);
-      sim_ns += dt_ns;
-      ++steps;
-    }
-    if (sim_ns + dt_ns <= now) sim_ns = now;  // stalled longer than kMaxCatchUpSteps: skip
-    if (now > sim_ns) {
-      sim.step(mode, E, 1e-9 * static_cast<double>(now - sim_ns));
-      sim_ns = now;
-    }
+    // Model: advance to `now` with the bridge state that held until now.
+    advance(now);
 
     // Commands.
     if (!can.status().sendable() && can.checkLink() == LinkState::up) can.recover();
@@ -201,6 +206,7 @@ int main(int argc, char** argv) {
       // Keep the average rate through short stalls; after a long one, restart the schedule.
       next_feedback += feedback_ns;
       if (next_feedback < now - kMaxFeedbackBacklog * feedback_ns) next_feedback = now + feedback_ns;
+      advance(monotonicNs());  // sample as late as possible: the kernel stamps the send
       const auto ticks = sim.encoderTicks();
       const Eigen::Vector2d current = sim.currents();
       for (int i = 0; i < 2; ++i) {

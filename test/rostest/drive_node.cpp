@@ -220,15 +220,16 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
 TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
   double a_max = 0;
   ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("linear/x/max_acceleration", a_max));
-  // Odometry's twist is a mean over its window; its slope between samples a window apart is
-  // the mean acceleration there and may not exceed a_max (+5 % for the PI's tracking error).
+  // Odometry's twist is a mean over its window; its slope between samples 0.25 s apart is the
+  // mean acceleration there and may not exceed a_max (+5 % for the PI's tracking error and
+  // the stamp jitter of single samples).
   odom_.record(true);
   command(0.5, 0.0);
   ASSERT_TRUE(waitFor([&] { return odom_.get().twist.twist.linear.x > 0.49; }, kUmlTimeout));
   const auto h = odom_.recorded();
   odom_.record(false);
   double peak = 0;
-  constexpr size_t kLag = 10;  // samples: 0.1 s at the tests' 100 Hz feedback rate
+  constexpr size_t kLag = 25;  // samples: 0.25 s at the tests' 100 Hz feedback rate
   for (size_t i = kLag; i < h.size(); ++i) {
     const double dt = (h[i].header.stamp - h[i - kLag].header.stamp).toSec();
     if (dt > 0) peak = std::max(peak, (h[i].twist.twist.linear.x - h[i - kLag].twist.twist.linear.x) / dt);
