@@ -216,7 +216,12 @@ int main(int argc, char** argv) {
       }
       last_position[0] = r.position_ticks;
       last_position[1] = l.position_ticks;
-      W_meas = wheelFromBody(drive.geometry, Eigen::Vector2d(measured.linear(), measured.angular()));
+      // The window mean lags the samples by twistDelay() (≈ window/2); on a ramp that lag
+      // would read as a tracking error the integrator winds up on, and the robot would then
+      // overshoot the acceleration limit. Predict the measurement to now with the limited
+      // reference's acceleration (the acceleration the robot is following).
+      const Eigen::Vector2d V_meas(measured.linear(), measured.angular());
+      W_meas = wheelFromBody(drive.geometry, V_meas + limiter.acceleration() * measured.twistDelay());
     }
 
     const int64_t now = monotonicNs();
@@ -263,8 +268,11 @@ int main(int argc, char** argv) {
       const Eigen::Vector2d V_ref = limiter.limit(V_target, dt);
       const bool standstill = V_target.isZero() && V_ref.isZero() &&
                               W_meas.cwiseAbs().maxCoeff() < standstill_speed;
-      if (timed_out && standstill) {
-        controller.reset();  // timeout at rest: every setpoint and integrator at zero, 0 V
+      if (standstill) {
+        // Commanded to rest and at rest (timed out or a zero command): every setpoint and
+        // integrator at zero and 0 V, so a residual integrator cannot make the robot creep
+        // below the encoders' speed resolution.
+        controller.reset();
         out = WheelSpeedControllerOutput();
       } else {
         out = controller.update(V_ref, limiter.acceleration(), W_meas, dt);

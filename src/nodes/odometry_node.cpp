@@ -1,6 +1,6 @@
 // odometry: wheel_states → Odometry (exact arc of q' = ᑫT_V·V over each encoder sample) →
 // nav_msgs/Odometry on `odom`, tf odom→base_link (switchable) and sensor_msgs/JointState of
-// the two wheel joints. Everything is stamped with the encoder sample's kernel receive time,
+// the two wheel joints (and a trail of poses on `odom_path` for rviz). Everything is stamped with the encoder sample's kernel receive time,
 // never this node's clock; a tf is never sent twice with one stamp. The first sample after
 // start, or after a controller returns, only sets the baseline. `reset_odometry`
 // (std_srvs/Empty) sets the pose to zero at the next sample, inside the callback thread that
@@ -8,6 +8,7 @@
 #include <diff_drive_can/WheelStates.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
 #include <ros/ros.h>
 #include <sensor_msgs/JointState.h>
 #include <std_srvs/Empty.h>
@@ -68,6 +69,9 @@ int main(int argc, char** argv) {
   const std::string base_frame =
       stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", "base_link"));
   const bool enable_tf = readParam(pnh, "enable_odom_tf", true);
+  double path_period = 0;  // [s] between poses of the `odom_path` trail; 0: no trail
+  ok = readPositive(pnh, "path_period", 0.1, path_period, true) && ok;
+  const int path_length = readParam(pnh, "path_length", 3000);  // poses kept in the trail
   std::vector<double> pose_cov, twist_cov;
   ok = readDiagonal(pnh, "pose_covariance_diagonal", pose_cov) && ok;
   ok = readDiagonal(pnh, "twist_covariance_diagonal", twist_cov) && ok;
@@ -93,6 +97,10 @@ int main(int argc, char** argv) {
 
   ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("odom", 50);
   ros::Publisher joints_pub = nh.advertise<sensor_msgs::JointState>("joint_states", 50);
+  ros::Publisher path_pub;
+  nav_msgs::Path path;
+  path.header.frame_id = odom_frame;
+  if (path_period > 0) path_pub = nh.advertise<nav_msgs::Path>("odom_path", 1, true);
   tf2_ros::TransformBroadcaster tf_broadcaster;
   ros::ServiceServer reset_srv = nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
       "reset_odometry", [&](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
@@ -158,6 +166,16 @@ int main(int argc, char** argv) {
           for (int i = 0; i < 6; ++i) odom.twist.covariance[7 * i] = twist_cov[i];
         }
         odom_pub.publish(odom);
+        if (path_period > 0 && (path.poses.empty() ||
+                                (m->header.stamp - path.poses.back().header.stamp).toSec() >= path_period)) {
+          geometry_msgs::PoseStamped p;
+          p.header = odom.header;
+          p.pose = odom.pose.pose;
+          path.poses.push_back(p);
+          if (static_cast<int>(path.poses.size()) > path_length) path.poses.erase(path.poses.begin());
+          path.header.stamp = odom.header.stamp;
+          path_pub.publish(path);
+        }
 
         if (enable_tf && m->header.stamp != last_tf_stamp) {
           last_tf_stamp = m->header.stamp;

@@ -220,22 +220,38 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
 TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
   double a_max = 0;
   ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("linear/x/max_acceleration", a_max));
-  // Odometry's twist is a mean over its window; its slope between samples 0.25 s apart is the
-  // mean acceleration there and may not exceed a_max (+5 % for the PI's tracking error and
-  // the stamp jitter of single samples).
   odom_.record(true);
   command(0.5, 0.0);
   ASSERT_TRUE(waitFor([&] { return odom_.get().twist.twist.linear.x > 0.49; }, kUmlTimeout));
   const auto h = odom_.recorded();
   odom_.record(false);
-  double peak = 0;
-  constexpr size_t kLag = 25;  // samples: 0.25 s at the tests' 100 Hz feedback rate
-  for (size_t i = kLag; i < h.size(); ++i) {
-    const double dt = (h[i].header.stamp - h[i - kLag].header.stamp).toSec();
-    if (dt > 0) peak = std::max(peak, (h[i].twist.twist.linear.x - h[i - kLag].twist.twist.linear.x) / dt);
+  // The limit in integrated form, so that the stamp jitter of single samples enters as a
+  // velocity tolerance and is not divided by a short interval: for every pair of samples
+  // i < j, v_j − v_i ≤ a_max·(t_j − t_i) + tolerance, where each of the two samples may be
+  // off by the twist tolerance (2 % of the final speed), so their difference by twice that.
+  const double kVelocityTol = 2 * kTwistTol * 0.5;  // [m/s]
+  double worst = -1e9;
+  for (size_t i = 0; i < h.size(); ++i) {
+    for (size_t j = i + 1; j < h.size(); ++j) {
+      const double gained = h[j].twist.twist.linear.x - h[i].twist.twist.linear.x;
+      worst = std::max(worst, gained - a_max * (h[j].header.stamp - h[i].header.stamp).toSec());
+    }
   }
-  EXPECT_GT(peak, 0.5 * a_max) << "the step was not limited by acceleration at all?";
-  EXPECT_LE(peak, 1.05 * a_max);
+  EXPECT_LE(worst, kVelocityTol) << "the speed rose faster than a_max allows";
+  if (worst > kVelocityTol) {
+    for (const auto& o : h) {
+      std::fprintf(stderr, "RAMP %.4f %.5f\n", (o.header.stamp - h.front().header.stamp).toSec(),
+                   o.twist.twist.linear.x);
+    }
+  }
+  // And the step was limited at all: 0.1 → 0.45 m/s took at least 0.35/a_max (minus jitter).
+  auto first_above = [&](double v) {
+    for (const auto& o : h) {
+      if (o.twist.twist.linear.x > v) return o.header.stamp;
+    }
+    return h.back().header.stamp;
+  };
+  EXPECT_GE((first_above(0.45) - first_above(0.1)).toSec(), 0.35 / a_max - 0.05);
   stopAndWait();
 }
 
@@ -337,10 +353,13 @@ TEST_F(DriveTest, ResetOdometryZeroesThePose) {
   ASSERT_TRUE(ros::service::call("reset_odometry", srv));
   const uint64_t n = odom_.n();
   ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kUmlTimeout));
+  // The robot rests, but its encoders may still flip by a tick: one tick is
+  // r/(2048·20/2π) = 0.05/6519 = 7.7e-6 m at a wheel, 2·7.7e-6/0.3 = 5.1e-5 rad of heading.
+  constexpr double kTwoTicks = 2 * 7.7e-6, kTwoTicksHeading = 2 * 5.1e-5;
   const Pose2 p = poseOf(odom_.get());
-  EXPECT_NEAR(p.x, 0.0, 1e-6);
-  EXPECT_NEAR(p.y, 0.0, 1e-6);
-  EXPECT_NEAR(p.th, 0.0, 1e-6);
+  EXPECT_NEAR(p.x, 0.0, kTwoTicks);
+  EXPECT_NEAR(p.y, 0.0, kTwoTicks);
+  EXPECT_NEAR(p.th, 0.0, kTwoTicksHeading);
 }
 
 TEST_F(DriveTest, UrdfWithoutTheWheelJointsIsAStartupErrorWithNonZeroExit) {

@@ -1,8 +1,7 @@
 #!/usr/bin/env python3
 """Unit test of teleop_keyboard.py's key mapping (no ROS, no terminal).
 
-Run: /usr/bin/python3 test/unit/test_teleop_keys.py   (not part of scripts/run_tests, which runs
-the gtests and rostests only).
+scripts/run_tests runs it with pytest; alone: /usr/bin/python3 test/unit/test_teleop_keys.py
 """
 import os
 import sys
