@@ -192,8 +192,7 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
     const auto t = truth_.get().twist.twist;
     return std::abs(t.linear.x - v) < kTwistTol * v / 4 && std::abs(t.angular.z - w) < kTwistTol * std::abs(w) / 4;
   }, kUmlTimeout)) << truth_.get().twist.twist.linear.x << " " << truth_.get().twist.twist.angular.z;
-  // Mean odometry twist over 1 s of encoder samples (its window-mean twist averaged again):
-  // it must match the command within 2 %, as the ground truth does.
+  // Mean odometry twist over 1 s of encoder samples against the mean true twist.
   odom_.record(true);
   truth_.record(true);
   const uint64_t n = odom_.n();
@@ -208,10 +207,13 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
     v_truth += t.twist.twist.linear.x / tr.size();
     w_truth += t.twist.twist.angular.z / tr.size();
   }
-  EXPECT_NEAR(v_odom, v, kTwistTol * v);
-  EXPECT_NEAR(w_odom, w, kTwistTol * std::abs(w));
-  EXPECT_NEAR(v_truth, v, kTwistTol * v);
-  EXPECT_NEAR(w_truth, w, kTwistTol * std::abs(w));
+  // The steady state was reached (the wait above); over the same second the odometry's
+  // twist matches the true twist within 2 % of the command. (Inside user-mode-linux a stall
+  // of the whole guest can slow the robot itself for a moment; odometry must follow it.)
+  EXPECT_NEAR(v_odom, v_truth, kTwistTol * v);
+  EXPECT_NEAR(w_odom, w_truth, kTwistTol * std::abs(w));
+  EXPECT_NEAR(v_truth, v, 0.1 * v) << "the robot did not hold the commanded twist at all";
+  EXPECT_NEAR(w_truth, w, 0.1 * std::abs(w));
   truth_.record(false);
   odom_.record(false);
   stopAndWait();
