@@ -1,5 +1,6 @@
 # The seed's model parameters for the package's small differential-drive robot.
-# Key paths are the same on the ROS parameter server (e.g. ~robot/motors/right/resistance).
+# Key paths are the same on the ROS parameter server, under robot_model/ in the robot's
+# namespace (e.g. robot_model/motors/right/resistance).
 geometry:
   wheel_radius_right: 0.05     # r_D [m]
   wheel_radius_left: 0.05      # r_E [m]

@@ -22,7 +22,7 @@
     </node>
     <node pkg="diff_drive_can" type="odometry" name="odometry" required="true" output="screen">
       <param name="odom_frame_id" value="$(arg tf_prefix)odom"/>
-      <param name="base_frame_id" value="$(arg tf_prefix)base_link"/>
+      <param name="base_frame_id" value="$(arg tf_prefix)base_footprint"/>
       <param name="enable_odom_tf" value="$(arg enable_odom_tf)"/>
     </node>
     <node if="$(arg robot_state_publisher)" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">

@@ -11,7 +11,7 @@ float64 right_feedforward  # E_ff,D [V]
 float64 left_feedforward   # E_ff,E [V]
 float64 right_voltage   # e_D sent [V]
 float64 left_voltage    # e_E sent [V]
-bool enable             # false: controllers offline, braking
+bool enable             # false: controllers offline, commands sent disabled (0 V)
 bool right_saturated    # |E_D| hit the supply voltage
 bool left_saturated
 bool cmd_vel_timed_out

@@ -1,6 +1,6 @@
 # One wheel's encoder sample as decoded from its controller's feedback frame.
-time stamp              # kernel receive time of the feedback frame (SO_TIMESTAMP)
-int32 ticks             # encoder count, wraps at 2^31 (use wrap-safe deltas)
+time stamp              # kernel receive time of the feedback frame (SO_TIMESTAMPNS)
+int32 ticks             # encoder count, wraps modulo 2^32 (use wrap-safe deltas)
 float64 position        # wheel angle since the driver started [rad] (unwrapped ticks)
 float64 velocity        # wheel speed from the last two samples [rad/s]
 float64 current         # armature current [A]

@@ -94,6 +94,11 @@ int main(int argc, char** argv) {
     ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
     ok = false;
   }
+  if (robot.supply_voltage > protocol::kMaxCommandVoltage) {
+    ROS_FATAL("robot_model/supply_voltage = %g V: the CAN protocol carries at most %g V",
+              robot.supply_voltage, protocol::kMaxCommandVoltage);
+    ok = false;
+  }
   if (!ok) return 1;
   if (cmd_vel_timeout == 0.0) ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
   // The controller's model uses the drive geometry (URDF, calibrated); the rest of the
@@ -244,7 +249,8 @@ int main(int argc, char** argv) {
       if (online) {
         ROS_INFO("base_controller: both motor controllers online");
       } else {
-        ROS_ERROR("base_controller: motor controller offline (right %s, left %s): braking",
+        ROS_ERROR("base_controller: motor controller offline (right %s, left %s): commands "
+                  "disabled, the controllers' watchdog brakes",
                   driver.right().online(now_rt) ? "online" : "OFFLINE",
                   driver.left().online(now_rt) ? "online" : "OFFLINE");
       }
@@ -260,7 +266,8 @@ int main(int argc, char** argv) {
     Eigen::Vector2d E = Eigen::Vector2d::Zero();
     bool enable = false;
     if (!online) {
-      // No feedback to close the loop on: brake, and restart from rest when it returns.
+      // No feedback to close the loop on: send disabled commands (0 V; the controllers'
+      // watchdog brakes on silence) and restart from rest when it returns.
       limiter.reset(Eigen::Vector2d::Zero());
       controller.reset();
       out = WheelSpeedControllerOutput();

@@ -1,5 +1,5 @@
 // odometry: wheel_states → Odometry (exact arc of q' = ᑫT_V·V over each encoder sample) →
-// nav_msgs/Odometry on `odom`, tf odom→base_link (switchable) and sensor_msgs/JointState of
+// nav_msgs/Odometry on `odom`, tf odom→base_footprint (the URDF's root; switchable) and sensor_msgs/JointState of
 // the two wheel joints (and a trail of poses on `odom_path` for rviz). Everything is stamped with the encoder sample's kernel receive time,
 // never this node's clock; a tf is never sent twice with one stamp. The first sample after
 // start, or after a controller returns, only sets the baseline. `reset_odometry`
@@ -67,7 +67,7 @@ int main(int argc, char** argv) {
   ok = readPositive(pnh, "slip_variance_rate", 1e-5, params.slip_variance_rate, true) && ok;
   const std::string odom_frame = stripLeadingSlash(readParam<std::string>(pnh, "odom_frame_id", "odom"));
   const std::string base_frame =
-      stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", "base_link"));
+      stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", "base_footprint"));
   const bool enable_tf = readParam(pnh, "enable_odom_tf", true);
   double path_period = 0;  // [s] between poses of the `odom_path` trail; 0: no trail
   ok = readPositive(pnh, "path_period", 0.1, path_period, true) && ok;
@@ -82,7 +82,7 @@ int main(int argc, char** argv) {
   }
   const TicksPerRadian tpr(robot, counts_per_rev);
   params.encoder_resolution = 0.5 * (1.0 / tpr.right + 1.0 / tpr.left);
-  for (const std::string& e : params.validate()) {
+  for (const std::string& e : params.validate("")) {
     ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
     ok = false;
   }

@@ -277,7 +277,7 @@ TEST_F(DriveTest, NoCmdVelForTheTimeoutStopsTheRobot) {
 TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
   tf_sub_ = nh_.subscribe<tf2_msgs::TFMessage>("/tf", 100, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
     for (const auto& t : m->transforms) {
-      if (t.header.frame_id == "odom" && t.child_frame_id == "base_link") tf_.set(t);
+      if (t.header.frame_id == "odom" && t.child_frame_id == "base_footprint") tf_.set(t);
     }
   });
   command(0.2, 0.3);
@@ -307,7 +307,7 @@ TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
   EXPECT_GT(inside, 10);
   EXPECT_EQ(matched, inside);
   EXPECT_EQ(odoms.back().header.frame_id, "odom");
-  EXPECT_EQ(odoms.back().child_frame_id, "base_link");
+  EXPECT_EQ(odoms.back().child_frame_id, "base_footprint");
   stopAndWait();
 }
 

@@ -76,7 +76,7 @@ TEST(TwoRobots, CommandingOneRobotNeverMovesTheOther) {
            !r1.getTruth().header.frame_id.empty() && !r2.getTruth().header.frame_id.empty();
   }, kUmlTimeout));
   EXPECT_EQ(r1.getOdom().header.frame_id, "robot1/odom");
-  EXPECT_EQ(r1.getOdom().child_frame_id, "robot1/base_link");
+  EXPECT_EQ(r1.getOdom().child_frame_id, "robot1/base_footprint");
   EXPECT_EQ(r2.getOdom().header.frame_id, "robot2/odom");
 
   for (Robot* moving : {&r1, &r2}) {
