@@ -142,6 +142,8 @@ struct SocketCanStatus {
 
 /// CLOCK_REALTIME now [ns since the Unix epoch], the clock of the kernel receive stamps.
 int64_t realtimeNs();
+/// CLOCK_MONOTONIC now [ns]: for ages and periods measured on the receiving side.
+int64_t monotonicNs();
 /// timespec → ns since the epoch.
 int64_t toNs(const timespec& t);
 

@@ -150,6 +150,12 @@ int64_t realtimeNs() {
   return toNs(t);
 }
 
+int64_t monotonicNs() {
+  timespec t{};
+  clock_gettime(CLOCK_MONOTONIC, &t);
+  return toNs(t);
+}
+
 SocketCan::~SocketCan() {
   if (fd_ >= 0) ::close(fd_);
 }

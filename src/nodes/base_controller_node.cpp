@@ -30,12 +30,6 @@ using namespace diff_drive_can;
 
 namespace {
 
-int64_t monotonicNs() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return toNs(t);
-}
-
 bool readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
                     SpeedLimiterParameters& p) {
   const ros::NodeHandle n(pnh, axis);

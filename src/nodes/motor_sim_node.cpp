@@ -27,12 +27,6 @@ using namespace diff_drive_can;
 
 namespace {
 
-int64_t monotonicNs() {
-  timespec t;
-  clock_gettime(CLOCK_MONOTONIC, &t);
-  return toNs(t);
-}
-
 /// One simulated controller's command-side state.
 struct SimController {
   uint8_t node_id = 0;
