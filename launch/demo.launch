@@ -6,6 +6,8 @@
   <arg name="out_dir" default="/tmp"/>
   <!-- inside user-mode-linux a ROS hand-off can stall tens of ms: a watchdog with margin -->
   <arg name="watchdog_timeout" default="0.15"/>
+  <!-- bag: a path to record tf, odometry, its path, ground truth and joint states to; "" none -->
+  <arg name="bag" default=""/>
   <include file="$(find diff_drive_can)/launch/sim.launch">
     <arg name="can_interface" value="$(arg can_interface)"/>
     <arg name="watchdog_timeout" value="$(arg watchdog_timeout)"/>
@@ -18,4 +20,6 @@
     <param name="csv" value="$(arg out_dir)/diff_drive_can_run.csv"/>
     <param name="png" value="$(arg out_dir)/diff_drive_can_run.png"/>
   </node>
+  <node if="$(eval arg('bag') != '')" pkg="rosbag" type="record" name="record"
+        args="-O $(arg bag) /tf /tf_static /odom /odom_path /ground_truth /joint_states"/>
 </launch>
