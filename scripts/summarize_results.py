@@ -15,7 +15,13 @@ def main(results_dir):
     for rc_file in sorted(glob.glob(os.path.join(results_dir, "*.rc"))):
         name = os.path.basename(rc_file)[:-3]
         rc = int(open(rc_file).read().strip() or 1)
-        xml_files = glob.glob(os.path.join(results_dir, "**", name + ".xml"), recursive=True)
+        # gtest/pytest write NAME.xml; a rostest NAME = rostest_X writes its test node's cases
+        # to rosunit-X.xml (the .test file's test-name is X) beside a one-case rostest-NAME.xml
+        # wrapper, which is not counted.
+        pattern = name + ".xml"
+        if name.startswith("rostest_"):
+            pattern = "rosunit-" + name[len("rostest_"):] + ".xml"
+        xml_files = glob.glob(os.path.join(results_dir, "**", pattern), recursive=True)
         cases_failed = 0
         for xml_file in xml_files:
             try:
