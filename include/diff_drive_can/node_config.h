@@ -29,7 +29,10 @@ bool readPositive(const ros::NodeHandle& nh, const std::string& name, double def
 /// robot_model/* → RobotParameters, validated. False (after ROS_FATAL per error) when invalid.
 bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p);
 
-/// can/* → MotorDriverConfig and encoder/counts_per_revolution, validated.
+/// encoder/counts_per_revolution (counts per MOTOR revolution, > 0).
+bool loadEncoder(const ros::NodeHandle& nh, double& counts_per_rev);
+
+/// can/* → MotorDriverConfig and encoder/counts_per_revolution (loadEncoder), validated.
 bool loadCanLink(const ros::NodeHandle& nh, MotorDriverConfig& config, double& counts_per_rev);
 
 }  // namespace diff_drive_can

@@ -54,12 +54,11 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "odometry");
   ros::NodeHandle nh, pnh("~");
 
-  RobotParameters robot;
-  MotorDriverConfig link;
+  RobotParameters robot;  // for the gear ratios: encoder ticks → wheel angle
   DriveGeometry drive;
   double counts_per_rev = 0;
   bool ok = loadRobotModel(nh, robot);
-  ok = loadCanLink(nh, link, counts_per_rev) && ok;
+  ok = loadEncoder(nh, counts_per_rev) && ok;
   ok = loadDriveGeometry(nh, drive) && ok;
   OdometryParameters params;
   params.geometry = drive.geometry;

@@ -38,6 +38,10 @@ bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p) {
   return parse_ok && errors.empty();
 }
 
+bool loadEncoder(const ros::NodeHandle& nh, double& counts_per_rev) {
+  return readPositive(nh, "encoder/counts_per_revolution", 2048.0, counts_per_rev);
+}
+
 bool loadCanLink(const ros::NodeHandle& nh, MotorDriverConfig& c, double& counts_per_rev) {
   c.interface = readParam<std::string>(nh, "can/interface", c.interface);
   const int right = readParam(nh, "can/right_node_id", static_cast<int>(c.right_node_id));
@@ -56,7 +60,7 @@ bool loadCanLink(const ros::NodeHandle& nh, MotorDriverConfig& c, double& counts
   c.left_node_id = static_cast<uint8_t>(left);
   ok = readPositive(nh, "can/heartbeat_timeout", c.heartbeat_timeout, c.heartbeat_timeout) && ok;
   ok = readPositive(nh, "can/feedback_timeout", c.feedback_timeout, c.feedback_timeout) && ok;
-  ok = readPositive(nh, "encoder/counts_per_revolution", 2048.0, counts_per_rev) && ok;
+  ok = loadEncoder(nh, counts_per_rev) && ok;
   for (const std::string& e : c.validate()) {
     ROS_FATAL_STREAM("invalid CAN parameter " << e);
     ok = false;

@@ -13,13 +13,13 @@
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
+using diff_drive_can::test::deg;
 using diff_drive_can::test::kMachineTol;
 using diff_drive_can::test::kRandomTrials;
 using diff_drive_can::test::uniform;
 
 namespace {
 
-constexpr double deg(double degrees) { return degrees * M_PI / 180.0; }
 constexpr double kSolveTol = 1e-9;  ///< least-squares solutions of well-conditioned systems
 
 Wheel makeWheel(WheelType type, const std::string& name, double l, double phi, double alpha,

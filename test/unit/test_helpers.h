@@ -1,6 +1,7 @@
 // Shared helpers of the unit tests: random physical parameters and states, named tolerances.
 #pragma once
 
+#include <cmath>
 #include <random>
 
 #include "diff_drive_can/robot_parameters.h"
@@ -10,6 +11,9 @@ namespace test {
 
 constexpr double kMachineTol = 1e-12;  ///< identities that hold to rounding error
 constexpr int kRandomTrials = 200;
+
+/// Degrees to radians, for angles written as in the seed (φ = −90°, α = 180°).
+constexpr double deg(double degrees) { return degrees * M_PI / 180.0; }
 
 inline std::mt19937& rng() {
   static std::mt19937 gen(20261213);

@@ -16,12 +16,12 @@
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
+using diff_drive_can::test::deg;
 using diff_drive_can::test::kMachineTol;
 using diff_drive_can::test::uniform;
 
 namespace {
 
-constexpr double deg(double degrees) { return degrees * M_PI / 180.0; }
 constexpr double kUrdfTol = 1e-9;  ///< URDF numbers are decimal text: exact to ~1e-15, π/2 to 1e-16
 
 const char* kRight = "right_wheel_joint";

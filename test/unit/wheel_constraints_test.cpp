@@ -11,13 +11,13 @@
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
+using diff_drive_can::test::deg;
 using diff_drive_can::test::kMachineTol;
 using diff_drive_can::test::kRandomTrials;
 using diff_drive_can::test::uniform;
 
 namespace {
 
-constexpr double deg(double degrees) { return degrees * M_PI / 180.0; }
 
 Eigen::RowVector3d row(double a, double b, double c) { return Eigen::RowVector3d(a, b, c); }
 
