@@ -516,16 +516,13 @@ TEST_F(MotorDriverOnVcan, RecoverDropsFeedbackQueuedBeforeIt) {
 // queue_full, and the counters of the frames that did go out stay consecutive.
 TEST_F(MotorDriverOnVcan, StalledBusHoldsNoBacklogOfCommands) {
   const std::string sudo = geteuid() == 0 ? "" : "sudo -n ";
-  if (std::system((sudo + "modprobe -q sch_plug 2>/dev/null").c_str()) != 0) {
-    std::system((sudo + "insmod /usr/lib/uml/modules/$(uname -r)/kernel/net/sched/sch_plug.ko"
-                        " 2>/dev/null")
-                    .c_str());
-  }
+  // The kernel loads sch_plug itself when tc names the qdisc (the vcan guest preloads it).
   ASSERT_EQ(std::system((sudo + "tc qdisc add dev vcan0 root plug limit 1048576 && " + sudo +
                          "tc qdisc change dev vcan0 root plug block")
                             .c_str()),
             0)
-      << "cannot install a `plug` qdisc on vcan0 (tc, sch_plug, root or sudo -n)";
+      << "missing kernel feature: cannot install a `plug` qdisc on vcan0 (needs the kernel "
+         "module sch_plug, tc from iproute2, and root or sudo -n)";
   struct RemoveQdisc {
     std::string sudo;
     ~RemoveQdisc() { std::system((sudo + "tc qdisc del dev vcan0 root").c_str()); }

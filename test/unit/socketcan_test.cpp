@@ -115,10 +115,8 @@ bool setLink(const char* state) {
 /// model of a stalled controller; more than limit_bytes queued → ENOBUFS. Removed at the end.
 class PlugQdisc {
  public:
+  // The kernel loads sch_plug itself when tc names the qdisc (the vcan guest preloads it).
   explicit PlugQdisc(int limit_bytes) {
-    if (!runAsRoot("modprobe -q sch_plug")) {
-      runAsRoot("insmod /usr/lib/uml/modules/$(uname -r)/kernel/net/sched/sch_plug.ko");
-    }
     ok_ = runAsRoot("tc qdisc add dev " + std::string(kIface) + " root plug limit " +
                     std::to_string(limit_bytes)) &&
           runAsRoot("tc qdisc change dev " + std::string(kIface) + " root plug block");
@@ -148,8 +146,8 @@ class PlugQdisc {
   bool ok_ = false;
 };
 constexpr const char* kNoPlug =
-    "cannot install a `plug` qdisc on vcan0 (needs tc from iproute2, the sch_plug module and "
-    "root or sudo -n)";
+    "missing kernel feature: cannot install a `plug` qdisc on vcan0 (needs the kernel module "
+    "sch_plug, tc from iproute2, and root or sudo -n)";
 
 /// Brings vcan0 back up however the test ends.
 struct LinkUpGuard {
