@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "diff_drive_can/can_protocol.h"
+#include "diff_drive_can/feedback_plausibility.h"
 #include "diff_drive_can/socketcan.h"
 
 namespace diff_drive_can {
@@ -30,6 +31,19 @@ struct MotorDriverConfig {
   /// flight, 3 command cycles), so a stalled bus holds no backlog of stale commands: further
   /// sends return queue_full. 0: kernel default (hundreds of frames).
   int send_buffer_bytes = kSmallestSendBuffer;
+  /// [tick/s] physical bound on a wheel's encoder rate (base_controller: 1.5 × the no-load
+  /// speed at supply voltage, from the robot model). A sample above it is rejected. 0: not
+  /// checked, and then every heartbeat lapse makes the next sample a baseline (without a
+  /// rate bound a gap cannot be told from a restart).
+  double max_ticks_per_second = 0.0;
+  /// [s] receive-time jitter allowed on top of the stamps' Δt in the rate check.
+  double receive_jitter = 0.02;
+  /// [samples] this many rejected samples in a row make the wheel `implausible` (offline);
+  /// as many mutually plausible ones in a row then take a new baseline.
+  int implausible_run = 3;
+  /// [s] a frame on one of our command ids (another sender) makes busConflict() true until
+  /// the bus has been clean of them this long.
+  double bus_conflict_clear_time = 1.0;
 
   /// One message per invalid parameter, naming it; empty when valid.
   std::vector<std::string> validate() const;
@@ -41,12 +55,15 @@ struct WheelChannelState {
   // Latest feedback sample.
   bool has_sample = false;  ///< a feedback frame was received since open()
   /// Odometry sets its baseline from the latest sample and integrates nothing; nor does
-  /// position_ticks move. A sample is a baseline when it is the first (since open()) or its
-  /// stamp went backwards, when no heartbeat came within heartbeat_timeout before its stamp,
-  /// and when it is the first sample after such a heartbeat-less one, after
-  /// processIncoming() saw the heartbeats lapse, or after a heartbeat reported
-  /// ControllerState::boot (the controller restarted its count). Late feedback alone is not
-  /// a baseline: the tick counter is absolute, the motion across the gap is integrated.
+  /// position_ticks move. A sample is a baseline when it is the first (since open()), after
+  /// a heartbeat reported ControllerState::boot (the controller restarted its count), and
+  /// when as many mutually plausible samples as implausible_run end an `implausible` state.
+  /// Late feedback is not a baseline: the tick counter is absolute, and a step that is
+  /// plausible over the gap (max_ticks_per_second) is the motion across it, integrated.
+  /// Without a rate bound (max_ticks_per_second 0) a sample is also a baseline when no
+  /// heartbeat came within heartbeat_timeout before its stamp, and when it is the first
+  /// sample after such a heartbeat-less one or after processIncoming() saw the heartbeats
+  /// lapse: the controller may have restarted unseen.
   bool baseline = false;
   int32_t ticks = 0;           ///< raw encoder count [tick], wraps modulo 2^32
   int64_t position_ticks = 0;  ///< unwrapped count [tick]: first raw count + Σ tickDelta
@@ -66,11 +83,24 @@ struct WheelChannelState {
   // Counters.
   uint64_t feedback_frames = 0;
   uint64_t heartbeat_frames = 0;
-  uint64_t lost_feedback_frames = 0;       ///< Σ counterGap between consecutive samples
+  /// Σ counterGap between consecutive accepted samples less than counter_window apart
+  /// (across longer gaps the counter may have wrapped: not counted).
+  uint64_t lost_feedback_frames = 0;
   uint64_t duplicate_feedback_frames = 0;  ///< same counter as the previous sample: dropped
-  uint64_t malformed_frames = 0;           ///< this node's feedback/heartbeat that did not decode
-  uint64_t baselines = 0;                  ///< samples flagged baseline
-  uint64_t offline_events = 0;  ///< online → offline transitions seen by processIncoming
+  // Plausibility (feedback_plausibility.h): rejected samples change nothing above.
+  uint64_t rejected_samples = 0;    ///< Σ of the four below
+  uint64_t rejected_tick_rate = 0;  ///< tick step above the physical bound
+  uint64_t rejected_counter = 0;    ///< counter repeated with other ticks, or stepped back
+  uint64_t rejected_stamp = 0;      ///< receive stamp not advancing
+  FeedbackVerdict last_rejection = FeedbackVerdict::plausible;
+  int rejected_run = 0;  ///< rejected samples since the last accepted one
+  /// rejected_run reached implausible_run: the controller counts as offline until as many
+  /// mutually plausible samples in a row make a new baseline.
+  bool implausible = false;
+  uint64_t implausible_events = 0;  ///< times `implausible` was raised
+  uint64_t malformed_frames = 0;    ///< this node's feedback/heartbeat that did not decode
+  uint64_t baselines = 0;           ///< samples flagged baseline
+  uint64_t offline_events = 0;      ///< online → offline transitions seen by processIncoming
   // The timeouts of the configuration, for online().
   int64_t heartbeat_timeout_ns = 0;
   int64_t feedback_timeout_ns = 0;
@@ -81,8 +111,10 @@ struct WheelChannelState {
   bool feedbackFresh(int64_t now_ns) const {
     return has_sample && now_ns - stamp_ns <= feedback_timeout_ns;
   }
-  /// Heartbeat and feedback both fresh at now_ns [ns, realtime].
-  bool online(int64_t now_ns) const { return heartbeatFresh(now_ns) && feedbackFresh(now_ns); }
+  /// Heartbeat and feedback both fresh at now_ns [ns, realtime], and the feedback plausible.
+  bool online(int64_t now_ns) const {
+    return heartbeatFresh(now_ns) && feedbackFresh(now_ns) && !implausible;
+  }
 };
 
 /// Result of sendVoltages(): the codec status and the send result of each frame.
@@ -99,13 +131,15 @@ struct CommandSendResult {
 
 struct MotorDriverStatus {
   SocketCanStatus can;
-  uint64_t unknown_frames = 0;          ///< identifiers of no protocol type or of other nodes
-  uint64_t malformed_frames = 0;        ///< frames of our nodes that did not decode
-  uint64_t foreign_command_frames = 0;  ///< commands to our nodes sent by someone else
-  uint64_t commands_sent = 0;           ///< command frames handed to the kernel
-  uint64_t command_encode_errors = 0;   ///< sendVoltages() calls refused by the codec
-  uint64_t read_cap_hits = 0;           ///< processIncoming() calls that stopped at the cap
-  int64_t last_command_ns = 0;          ///< now_ns of the latest sendVoltages() [ns, realtime]
+  uint64_t unknown_frames = 0;           ///< identifiers of no protocol type or of other nodes
+  uint64_t malformed_frames = 0;         ///< frames of our nodes that did not decode
+  uint64_t foreign_command_frames = 0;   ///< commands to our nodes sent by someone else
+  uint32_t last_foreign_command_id = 0;  ///< CAN id of the latest of them
+  int64_t last_foreign_command_ns = 0;   ///< its kernel receive stamp [ns, realtime]
+  uint64_t commands_sent = 0;            ///< command frames handed to the kernel
+  uint64_t command_encode_errors = 0;    ///< sendVoltages() calls refused by the codec
+  uint64_t read_cap_hits = 0;            ///< processIncoming() calls that stopped at the cap
+  int64_t last_command_ns = 0;           ///< now_ns of the latest sendVoltages() [ns, realtime]
 };
 
 class MotorDriver {
@@ -139,6 +173,13 @@ class MotorDriver {
   WheelChannelState left() const { return left_; }
   /// Both controllers online at now_ns [ns, realtime].
   bool online(int64_t now_ns) const { return right_.online(now_ns) && left_.online(now_ns); }
+  /// Another sender put frames on our command ids within bus_conflict_clear_time before
+  /// now_ns [ns, realtime]: the controllers may be obeying it, not us.
+  bool busConflict(int64_t now_ns) const;
+
+  /// What processIncoming() does with each data frame received at stamp_ns [ns, realtime]
+  /// (for tests and the fuzzer: the frame-to-sample path without a socket).
+  void processFrame(const CanFrame& frame, int64_t stamp_ns) { handleFrame(frame, stamp_ns); }
 
   MotorDriverStatus status() const;
   const MotorDriverConfig& config() const { return config_; }
@@ -146,8 +187,9 @@ class MotorDriver {
 
  private:
   void handleFrame(const CanFrame& frame, int64_t stamp_ns);
-  void handleFeedback(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                      int64_t stamp_ns);
+  void reset();
+  void handleFeedback(WheelChannelState& wheel, bool& rebaseline, FeedbackReference& candidate,
+                      int& candidate_run, const CanFrame& frame, int64_t stamp_ns);
   void handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
                        int64_t stamp_ns);
   SendResult sendCommand(uint8_t& counter, const CanFrame& frame);
@@ -157,6 +199,10 @@ class MotorDriver {
   SocketCan can_;
   WheelChannelState right_, left_;
   bool right_rebaseline_ = false, left_rebaseline_ = false;  ///< next sample is a baseline
+  /// The latest rejected sample and how many mutually plausible ones led to it.
+  FeedbackReference right_candidate_, left_candidate_;
+  int right_candidate_run_ = 0, left_candidate_run_ = 0;
+  FeedbackPlausibilityLimits limits_;
   bool right_was_online_ = false, left_was_online_ = false;
   uint8_t right_counter_ = 0, left_counter_ = 0;  ///< counters of the next command frames
   MotorDriverStatus status_;

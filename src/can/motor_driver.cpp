@@ -53,6 +53,24 @@ std::vector<std::string> MotorDriverConfig::validate() const {
   }
   appendTimeoutError(errors, "heartbeat_timeout", heartbeat_timeout);
   appendTimeoutError(errors, "feedback_timeout", feedback_timeout);
+  if (!std::isfinite(max_ticks_per_second) || max_ticks_per_second < 0.0) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "max_ticks_per_second: %g tick/s, expected ≥ 0 (0: unchecked)",
+                  max_ticks_per_second);
+    errors.push_back(buf);
+  }
+  if (!std::isfinite(receive_jitter) || receive_jitter < 0.0) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "receive_jitter: %g s, expected a finite value ≥ 0",
+                  receive_jitter);
+    errors.push_back(buf);
+  }
+  appendTimeoutError(errors, "bus_conflict_clear_time", bus_conflict_clear_time);
+  if (implausible_run < 1) {
+    char buf[128];
+    std::snprintf(buf, sizeof buf, "implausible_run: %d, expected ≥ 1", implausible_run);
+    errors.push_back(buf);
+  }
   if (max_frames_per_call < 1) {
     char buf[128];
     std::snprintf(buf, sizeof buf, "max_frames_per_call: %d, expected ≥ 1", max_frames_per_call);
@@ -61,11 +79,9 @@ std::vector<std::string> MotorDriverConfig::validate() const {
   return errors;
 }
 
-MotorDriver::MotorDriver(const MotorDriverConfig& config) : config_(config) {}
+MotorDriver::MotorDriver(const MotorDriverConfig& config) : config_(config) { reset(); }
 
-bool MotorDriver::open() {
-  config_errors_ = config_.validate();
-  if (!config_errors_.empty()) return false;
+void MotorDriver::reset() {
   for (WheelChannelState* wheel : {&right_, &left_}) {
     *wheel = WheelChannelState();
     wheel->heartbeat_timeout_ns = secondsToNs(config_.heartbeat_timeout);
@@ -75,8 +91,20 @@ bool MotorDriver::open() {
   left_.node_id = config_.left_node_id;
   right_rebaseline_ = left_rebaseline_ = false;
   right_was_online_ = left_was_online_ = false;
+  right_candidate_run_ = left_candidate_run_ = 0;
   right_counter_ = left_counter_ = 0;
   status_ = MotorDriverStatus();
+  limits_.max_ticks_per_second = config_.max_ticks_per_second;
+  limits_.jitter_s = config_.receive_jitter;
+  // The counter is meaningful within the feedback timeout (≤ 1 kHz feedback: ≤ 100 frames
+  // in the default 0.1 s, fewer than the 128 that make a step forward unambiguous).
+  limits_.counter_window_ns = secondsToNs(config_.feedback_timeout);
+}
+
+bool MotorDriver::open() {
+  config_errors_ = config_.validate();
+  if (!config_errors_.empty()) return false;
+  reset();
   return can_.open(socketConfig(config_));
 }
 
@@ -107,9 +135,11 @@ int MotorDriver::processIncoming(int64_t now_ns) {
   for (auto& w : wheels) {
     const bool online = w.wheel.online(now_ns);
     if (w.was_online && !online) ++w.wheel.offline_events;
-    // Without heartbeats the controller may have restarted its count unseen: rebaseline.
-    // Late feedback alone (a stalled bus or sender) keeps the counter's continuity.
-    if (!w.wheel.heartbeatFresh(now_ns)) w.rebaseline = true;
+    // Without heartbeats and without a rate bound the controller may have restarted its
+    // count unseen: rebaseline. With the bound, the step over the gap tells (handleFeedback).
+    if (!w.wheel.heartbeatFresh(now_ns) && !(limits_.max_ticks_per_second > 0.0)) {
+      w.rebaseline = true;
+    }
     w.was_online = online;
   }
   return frames;
@@ -131,19 +161,23 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
   bool& rebaseline = is_right ? right_rebaseline_ : left_rebaseline_;
   switch (type) {
     case protocol::FrameType::feedback:
-      handleFeedback(wheel, rebaseline, frame, stamp_ns);
+      handleFeedback(wheel, rebaseline, is_right ? right_candidate_ : left_candidate_,
+                     is_right ? right_candidate_run_ : left_candidate_run_, frame, stamp_ns);
       break;
     case protocol::FrameType::heartbeat:
       handleHeartbeat(wheel, rebaseline, frame, stamp_ns);
       break;
     case protocol::FrameType::command:
       ++status_.foreign_command_frames;  // our own frames are not looped back to us
+      status_.last_foreign_command_id = frame.id;
+      status_.last_foreign_command_ns = stamp_ns;
       break;
   }
 }
 
-void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                                 int64_t stamp_ns) {
+void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
+                                 FeedbackReference& candidate, int& candidate_run,
+                                 const CanFrame& frame, int64_t stamp_ns) {
   protocol::EncoderFeedback feedback;
   if (protocol::decodeFeedback(frame, wheel.node_id, feedback) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -151,25 +185,56 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, con
     return;
   }
   ++wheel.feedback_frames;
-  const int64_t gap_ns = stamp_ns - wheel.stamp_ns;
-  const bool continuous = wheel.has_sample && gap_ns >= 0;
-  if (continuous && gap_ns <= wheel.feedback_timeout_ns && feedback.counter == wheel.counter &&
-      feedback.ticks == wheel.ticks) {
-    ++wheel.duplicate_feedback_frames;
-    return;
+  const bool rate_checked = limits_.max_ticks_per_second > 0.0;
+  const FeedbackReference sample{feedback.ticks, feedback.counter, stamp_ns};
+  bool baseline = !wheel.has_sample || rebaseline;
+  if (!baseline) {
+    const FeedbackReference last{wheel.ticks, wheel.counter, wheel.stamp_ns};
+    const FeedbackVerdict verdict = checkFeedback(last, feedback, stamp_ns, limits_);
+    if (verdict == FeedbackVerdict::duplicate) {
+      ++wheel.duplicate_feedback_frames;
+      return;
+    }
+    if (verdict != FeedbackVerdict::plausible) {
+      // Rejected: nothing of the wheel's sample changes. A run of mutually plausible
+      // rejected samples ends an implausible state with a new baseline.
+      ++wheel.rejected_samples;
+      if (verdict == FeedbackVerdict::tick_rate)
+        ++wheel.rejected_tick_rate;
+      else if (verdict == FeedbackVerdict::stamp_not_advancing)
+        ++wheel.rejected_stamp;
+      else
+        ++wheel.rejected_counter;
+      wheel.last_rejection = verdict;
+      const bool follows =
+          candidate_run > 0 &&
+          checkFeedback(candidate, feedback, stamp_ns, limits_) == FeedbackVerdict::plausible;
+      candidate_run = follows ? candidate_run + 1 : 1;
+      candidate = sample;
+      if (++wheel.rejected_run >= config_.implausible_run && !wheel.implausible) {
+        wheel.implausible = true;
+        ++wheel.implausible_events;
+      }
+      if (!(wheel.implausible && candidate_run >= config_.implausible_run)) return;
+      baseline = true;  // the controller's stream continues from here: follow it
+    }
   }
-  // The tick counter is absolute, so a late sample still continues it. A sample is a baseline
-  // when it is the first, when the stamps went backwards, when the controller's heartbeats
-  // lapsed (it may have restarted unseen) or when it reported a restart (boot).
+  // Without a rate bound a sample without a fresh heartbeat is a baseline, and so is the
+  // next one (the controller may restart unseen); with the bound, the step judged it.
   const bool heartbeat_fresh = wheel.heartbeatFresh(stamp_ns);
-  const bool baseline = !continuous || !heartbeat_fresh || rebaseline;
-  rebaseline = !heartbeat_fresh;
+  if (!rate_checked && !heartbeat_fresh) baseline = true;
+  rebaseline = !rate_checked && !heartbeat_fresh;
+  wheel.rejected_run = 0;
+  wheel.implausible = false;
+  candidate_run = 0;
   if (baseline) {
     if (!wheel.has_sample) wheel.position_ticks = feedback.ticks;
     wheel.has_previous = false;
     ++wheel.baselines;
   } else {
-    wheel.lost_feedback_frames += protocol::counterGap(feedback.counter, wheel.counter);
+    if (stamp_ns - wheel.stamp_ns <= limits_.counter_window_ns) {
+      wheel.lost_feedback_frames += protocol::counterGap(feedback.counter, wheel.counter);
+    }
     wheel.previous_position_ticks = wheel.position_ticks;
     wheel.previous_stamp_ns = wheel.stamp_ns;
     wheel.has_previous = true;
@@ -231,6 +296,11 @@ SendResult MotorDriver::sendCommand(uint8_t& counter, const CanFrame& frame) {
     ++status_.commands_sent;
   }
   return r;
+}
+
+bool MotorDriver::busConflict(int64_t now_ns) const {
+  return status_.foreign_command_frames > 0 &&
+         now_ns - status_.last_foreign_command_ns <= secondsToNs(config_.bus_conflict_clear_time);
 }
 
 MotorDriverStatus MotorDriver::status() const {

@@ -1,0 +1,54 @@
+// Plausibility of encoder feedback against the last accepted sample: see
+// feedback_plausibility.h.
+#include "diff_drive_can/feedback_plausibility.h"
+
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+namespace diff_drive_can {
+
+const char* toString(FeedbackVerdict verdict) {
+  switch (verdict) {
+    case FeedbackVerdict::plausible:
+      return "plausible";
+    case FeedbackVerdict::duplicate:
+      return "duplicate";
+    case FeedbackVerdict::stamp_not_advancing:
+      return "receive stamp not advancing";
+    case FeedbackVerdict::counter_repeated:
+      return "counter repeated with other ticks";
+    case FeedbackVerdict::counter_backwards:
+      return "counter stepped back";
+    case FeedbackVerdict::tick_rate:
+      return "tick step above the physical wheel speed";
+  }
+  return "unknown";
+}
+
+double maxPlausibleTickStep(const FeedbackPlausibilityLimits& limits, double dt_s) {
+  if (!(limits.max_ticks_per_second > 0.0)) return std::numeric_limits<double>::infinity();
+  return limits.max_ticks_per_second * (dt_s + limits.jitter_s);
+}
+
+FeedbackVerdict checkFeedback(const FeedbackReference& reference,
+                              const protocol::EncoderFeedback& sample, int64_t stamp_ns,
+                              const FeedbackPlausibilityLimits& limits) {
+  const int64_t dt_ns = stamp_ns - reference.stamp_ns;
+  const int32_t step = protocol::tickDelta(sample.ticks, reference.ticks);
+  if (dt_ns <= limits.counter_window_ns) {
+    const uint8_t advance = static_cast<uint8_t>(sample.counter - reference.counter);
+    if (advance == 0) {
+      return step == 0 ? FeedbackVerdict::duplicate : FeedbackVerdict::counter_repeated;
+    }
+    if (advance >= 128) return FeedbackVerdict::counter_backwards;
+  }
+  if (dt_ns <= 0) return FeedbackVerdict::stamp_not_advancing;
+  const double dt_s = static_cast<double>(dt_ns) * 1e-9;
+  if (std::abs(static_cast<double>(step)) > maxPlausibleTickStep(limits, dt_s)) {
+    return FeedbackVerdict::tick_rate;
+  }
+  return FeedbackVerdict::plausible;
+}
+
+}  // namespace diff_drive_can
