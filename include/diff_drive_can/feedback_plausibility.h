@@ -14,6 +14,7 @@
 #include <cstdint>
 
 #include "diff_drive_can/can_protocol.h"
+#include "diff_drive_can/robot_parameters.h"
 
 namespace diff_drive_can {
 
@@ -48,6 +49,15 @@ struct FeedbackReference {
 FeedbackVerdict checkFeedback(const FeedbackReference& reference,
                               const protocol::EncoderFeedback& sample, int64_t stamp_ns,
                               const FeedbackPlausibilityLimits& limits);
+
+/// No-load speed of a wheel's motor at voltage E [V], wheel side [rad/s]: at rest of load
+/// (τ = 0, W' = 0) E = ρ⁻¹·i + K_W·W and K_W·i = β_W·W give W₀ = ρ·K_W·E / (ρ·K_W² + β_W).
+double noLoadWheelSpeed(const MotorParameters& motor, double E);
+
+/// The physical bound on either wheel's encoder rate [tick/s]: factor × the faster wheel's
+/// no-load speed at the supply voltage × its ticks per wheel radian (counts per motor
+/// revolution × gear ratio / 2π).
+double maxEncoderTickRate(const RobotParameters& p, double counts_per_motor_rev, double factor);
 
 /// The largest |Δticks| that checkFeedback accepts over dt_s [s] (∞ when the rate is unchecked).
 double maxPlausibleTickStep(const FeedbackPlausibilityLimits& limits, double dt_s);

@@ -2,6 +2,7 @@
 // feedback_plausibility.h.
 #include "diff_drive_can/feedback_plausibility.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -24,6 +25,20 @@ const char* toString(FeedbackVerdict verdict) {
       return "tick step above the physical wheel speed";
   }
   return "unknown";
+}
+
+double noLoadWheelSpeed(const MotorParameters& motor, double E) {
+  const WheelMotor w = wheelSideMotor(motor);
+  return w.rho * w.K * E / (w.rho * w.K * w.K + w.beta);
+}
+
+double maxEncoderTickRate(const RobotParameters& p, double counts_per_motor_rev, double factor) {
+  double bound = 0.0;
+  for (const MotorParameters* m : {&p.motor_right, &p.motor_left}) {
+    const double ticks_per_rad = counts_per_motor_rev * m->gear_ratio / (2.0 * M_PI);
+    bound = std::max(bound, factor * noLoadWheelSpeed(*m, p.supply_voltage) * ticks_per_rad);
+  }
+  return bound;
 }
 
 double maxPlausibleTickStep(const FeedbackPlausibilityLimits& limits, double dt_s) {

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "diff_drive_can/motor_driver.h"
 
 using namespace diff_drive_can;
@@ -95,6 +98,31 @@ TEST(FeedbackPlausibility, WithoutARateBoundAnyStepPasses) {
   const FeedbackReference last{1000, 7, kT0};
   EXPECT_EQ(checkFeedback(last, sample(1000 + 1000000, 8), kT0 + 5 * kMs, l),
             FeedbackVerdict::plausible);
+}
+
+TEST(FeedbackPlausibility, TheRateBoundIsTheNoLoadSpeedOfTheMotor) {
+  // A motor at 12 V with K = 0.02 N·m/A, R = 2 Ω, β = 1e-5 N·m·s/rad, gear 20: wheel side
+  // ρ = 0.5 S, K_W = 0.4, β_W = 4e-3; W₀ = 0.5·0.4·12 / (0.5·0.16 + 0.004) = 2.4/0.084.
+  RobotParameters p;
+  p.supply_voltage = 12.0;
+  for (MotorParameters* m : {&p.motor_right, &p.motor_left}) {
+    m->torque_constant = 0.02;
+    m->resistance = 2.0;
+    m->viscous_friction = 1e-5;
+    m->gear_ratio = 20.0;
+  }
+  const double W0 = 2.4 / 0.084;
+  EXPECT_NEAR(noLoadWheelSpeed(p.motor_right, 12.0), W0, 1e-12);
+  // Check the definition: at W₀ the motor's torque K_W·i = K_W·ρ·(E − K_W·W₀) equals β_W·W₀.
+  EXPECT_NEAR(0.4 * 0.5 * (12.0 - 0.4 * W0), 4e-3 * W0, 1e-12);
+  // 2048 counts per motor revolution, gear 20: 2048·20/2π ticks per wheel radian.
+  EXPECT_NEAR(maxEncoderTickRate(p, 2048, 1.5), 1.5 * W0 * 2048 * 20 / (2 * M_PI), 1e-6);
+  // The faster wheel sets it.
+  p.motor_left.gear_ratio = 10.0;  // K_W halves, speed about doubles, ticks per rad halve
+  const WheelMotor left = wheelSideMotor(p.motor_left);
+  const double W0_left = left.rho * left.K * 12.0 / (left.rho * left.K * left.K + left.beta);
+  EXPECT_NEAR(maxEncoderTickRate(p, 2048, 1.0),
+              std::max(W0 * 2048 * 20, W0_left * 2048 * 10) / (2 * M_PI), 1e-6);
 }
 
 // ---- The driver's frame-to-sample path, frame by frame --------------------------------------
