@@ -30,7 +30,9 @@ using namespace diff_drive_can;
 
 namespace {
 
-bool readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
+/// Reads one axis' limits (`axis`/has_velocity_limits, …) into p, logging each value; the
+/// values are checked afterwards, by TwistLimiterParameters::validate().
+void readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
                     SpeedLimiterParameters& p) {
   const ros::NodeHandle n(pnh, axis);
   p.has_velocity_limits = readParam(n, "has_velocity_limits", p.has_velocity_limits);
@@ -42,7 +44,6 @@ bool readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
   p.has_jerk_limits = readParam(n, "has_jerk_limits", p.has_jerk_limits);
   p.max_jerk = readParam(n, "max_jerk", p.max_jerk);
   p.min_jerk = readParam(n, "min_jerk", -p.max_jerk);
-  return true;
 }
 
 /// What the loop knows about the latest cmd_vel.
