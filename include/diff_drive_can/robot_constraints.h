@@ -35,7 +35,7 @@ struct RobotConstraints {
   Eigen::MatrixXd J_q;           ///< N×3 rolling rows, acting on ᴿq' [-, -, m]
   Eigen::MatrixXd C_q;           ///< N×3 sliding rows, acting on ᴿq' [-, -, m]
   Eigen::MatrixXd J_omega;       ///< N×N diagonal: r, r·cosβ for Swedish [m]
-  Eigen::MatrixXd C_omega;       ///< N×N diagonal: r·sinβ for Swedish, else 0 [m]
+  Eigen::MatrixXd C_omega;       ///< N×N diagonal: −r·sinβ for Swedish, else 0 [m]
   Eigen::MatrixXd C_zeta;        ///< N×N_ζ: −d in a castor's α' column, r_rp in a Swedish
                                  ///< wheel's ω_rp column [m]
   std::vector<std::string> zeta_names;  ///< "alpha_dot(<wheel>)", "omega_rp(<wheel>)"
@@ -102,6 +102,9 @@ struct ForwardKinematicsMap {
   Eigen::MatrixXd M;                  ///< 2N×(3+N_ζ): [-, -, m] on ᴿq', [m] on ζ
   Eigen::MatrixXd E;                  ///< 2N×n_ω [m]
   Eigen::MatrixXd F;                  ///< 3×n_ω: ᴿq' = F·ω, rows [m], [m], [-]
+  /// N_ζ×n_ω: ζ = Z·ω, the free rates (unknowns after ᴿq': castor α', Swedish ω_rp,
+  /// unmeasured ω_r) the measured speeds imply [-]; the minimum-norm ones where not determined.
+  Eigen::MatrixXd Z;
 };
 ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels);
 

@@ -41,8 +41,10 @@ struct Wheel {
   double alpha = 0.0;  ///< α, axle to the line of length l [rad]: constant for fixed and
                        ///< Swedish, the current α(t) for steered and castor, free (any value)
                        ///< for spherical
-  double beta = 0.0;   ///< β, roller axis to wheel plane (Swedish) [rad]; 0 = "90° Swedish"
-  double r = 0.05;     ///< r (r_r), wheel radius [m], > 0
+  double beta = 0.0;   ///< β, roller axis to wheel plane (Swedish) [rad], the roller axis
+                       ///< being e_roll turned by +β about ẑ; 0 = "90° Swedish"
+  double r = 0.05;     ///< r (r_r), wheel radius [m], > 0 (Swedish: centre to the contact
+                       ///< point, over the roller)
   double d = 0.0;      ///< d, castor offset [m]: contact = steering axis + d·e_roll (signed)
   double r_rp = 0.0;   ///< r_rp, roller radius (Swedish) [m], > 0 for a Swedish wheel
   /// ω_r is an input of forwardKinematics() (a driven or encoder wheel); false for passive
@@ -57,7 +59,8 @@ struct Wheel {
 struct WheelRates {
   double omega_r = 0.0;    ///< ω_r, spin about the axle [rad/s]
   double alpha_dot = 0.0;  ///< α', steering rate (castor) [rad/s]
-  double omega_rp = 0.0;   ///< ω_rp, roller speed (Swedish) [rad/s]
+  double omega_rp = 0.0;   ///< ω_rp, roller speed (Swedish) about n_rp = ẑ × u (swedishRows)
+                           ///< [rad/s]
 };
 
 /// One scalar constraint a·q' + c_omega_r·ω_r + c_alpha_dot·α' + c_omega_rp·ω_rp = 0 [m/s],
@@ -95,9 +98,17 @@ WheelConstraintRows steeredStandardRows(double l, double phi, double alpha_t, do
 WheelConstraintRows castorRows(double l, double phi, double alpha_t, double r, double d,
                                double theta);
 
-/// Swedish wheel (the seed prints "1." for l in its rows):
-///   [cos(φ+α+β)  sin(φ+α+β)  l·sin(α+β)]·(ᴵR_R(θ))ᵀ·q' − ω_r·r·sin(β) − r_rp·ω_rp = 0
+/// Swedish wheel:
+///   [cos(φ+α+β)  sin(φ+α+β)  l·sin(α+β)]·(ᴵR_R(θ))ᵀ·q' + ω_r·r·sin(β) − r_rp·ω_rp = 0
 ///   [sin(φ+α+β) −cos(φ+α+β) −l·cos(α+β)]·(ᴵR_R(θ))ᵀ·q' − ω_r·r·cos(β) = 0
+/// The seed prints "1." for l, and −ω_r·r·sin(β) in the first row: both are misprints.
+/// Derivation (doc/wheel_model.md): with ψ = φ+α, the roller in contact has its axis along
+/// e_rp = [sin(ψ+β) −cos(ψ+β)] (e_roll turned by β) and rolls along u = [cos(ψ+β) sin(ψ+β)].
+/// Its contact point moves at v_c = v_P − ω_r·r·e_roll − ω_rp·r_rp·u, with v_P the chassis
+/// velocity at the contact's vertical axis and ω_rp about n_rp = ẑ × u (so ω_rp > 0 moves the
+/// wheel along +u, as ω_r > 0 moves it along +e_roll). The rows are e_rp·v_c = 0 and
+/// u·v_c = 0; e_rp·e_roll = cos(β) and u·e_roll = −sin(β) give −ω_r·r·cos(β) and
+/// +ω_r·r·sin(β). At β = 90° the wheel rolls like a fixed wheel at +ω_r (rollers at rest).
 /// @param beta β [rad]  @param r_rp roller radius [m]
 WheelConstraintRows swedishRows(double l, double phi, double alpha, double beta, double r,
                                 double r_rp, double theta);

@@ -283,6 +283,7 @@ ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels) {
     map.status = KinematicsStatus::kUnderdetermined;
     map.message = "no wheel with a rolling constraint (spherical wheels only)";
     map.F = Eigen::MatrixXd::Zero(3, 0);
+    map.Z = Eigen::MatrixXd::Zero(0, 0);
     return map;
   }
   // ᴿq' is determined iff no null vector of M moves it.
@@ -296,7 +297,9 @@ ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels) {
         << " chassis velocity component(s) undetermined";
     map.message = msg.str();
   }
-  map.F = (pseudoInverse(map.M) * map.E).topRows(3);
+  const Eigen::MatrixXd x_of_omega = pseudoInverse(map.M) * map.E;
+  map.F = x_of_omega.topRows(3);
+  map.Z = x_of_omega.bottomRows(n_x - 3);
   return map;
 }
 

@@ -88,7 +88,7 @@ WheelConstraintRows swedishRows(double l, double phi, double alpha, double beta,
                                 double r_rp, double theta) {
   WheelConstraintRows rows = standardPair(l, phi, alpha + beta, r, theta);
   rows.rolling.c_omega_r = -r * std::cos(beta);
-  rows.sliding.c_omega_r = -r * std::sin(beta);
+  rows.sliding.c_omega_r = r * std::sin(beta);  // the seed prints −: a misprint (header)
   rows.sliding.c_omega_rp = -r_rp;
   return rows;
 }

@@ -1,7 +1,7 @@
 // wheel_model: the seed's wheel model of a robot, from a YAML list of wheels or from a URDF.
 // Prints J_q, C_q, J_ω (and the castor/Swedish terms), the degree of mobility δ_m, the allowed
-// motions and the forward-kinematics matrix; for a URDF also the drive geometry, the joint sign
-// factors and the differential-drive check.
+// motions and the forward-kinematics matrices F and Z; for a URDF also the drive geometry, the
+// joint sign factors and the differential-drive check.
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -32,7 +32,8 @@ void usage() {
       "                   [--base-frame LINK] [--tolerance TOL]\n"
       "  Prints the seed's wheel constraints [J_q; C_q]*R_I(theta)*q' = [J_w*w_r; 0], the\n"
       "  degree of mobility delta_m = 3 - rank(C_1), the allowed motions (null space of C_1,\n"
-      "  robot frame) and the forward kinematics R_q' = F*w_r.\n"
+      "  robot frame) and the forward kinematics R_q' = F*w_r (with the castor, roller and\n"
+      "  passive-wheel rates z = Z*w_r they imply).\n"
       "  CONFIG.yaml: a list of wheels; angles in degrees, lengths in metres:\n"
       "    - {name: right, type: fixed, l: 0.15, phi: -90, alpha: 180, r: 0.05}\n"
       "    type: fixed | steered | castor | swedish | spherical; keys l, phi, alpha, r,\n"
@@ -144,6 +145,13 @@ void printModel(const std::vector<Wheel>& wheels, double tolerance) {
     std::printf("  %s: %s\n", toString(fk.status), fk.message.c_str());
   }
   printMatrix("F", fk.F);
+  if (fk.Z.rows() > 0) {
+    std::string names;
+    for (size_t k = 3; k < fk.unknowns.size(); ++k)
+      names += (names.empty() ? "" : " ") + fk.unknowns[k];
+    std::printf("free rates z = Z*w_r, z = [%s]\n", names.c_str());
+    printMatrix("Z", fk.Z);
+  }
 }
 
 bool readFile(const std::string& path, std::string* text) {

@@ -229,6 +229,51 @@ TEST(RobotConstraints, ThreeSwedishWheelsAt120DegreesAreOmnidirectional) {
   }
 }
 
+TEST(RobotConstraints, MecanumRollerSpeedsFromTheContactPointAtRest) {
+  // Four mecanum wheels at (±0.2, ±0.15) m, axles along +y (ψ = 90°, e_roll = [1 0]),
+  // rollers at β = −45° (front left, rear right) and +45° (the others), r = 0.05 m,
+  // r_rp = 0.01 m. Roller axis e_rp = [cosβ sinβ], roller track u = [−sinβ cosβ]; at θ' = 0
+  // every contact's chassis velocity is v_P = [ᴿx' ᴿy'].
+  // Rolling row: e_rp·v_P = r·cosβ·ω_r  →  ω_r = (ᴿx' + tanβ·ᴿy')/r.
+  // Sliding row: u·v_P + r·sinβ·ω_r − r_rp·ω_rp = 0.
+  //  Forward, v_P = [0.1 0]: ω_r = 0.1/0.05 = 2 rad/s on every wheel, and
+  //   −0.1·sinβ + 0.05·sinβ·2 − 0.01·ω_rp = 0 → ω_rp = 0: a wheel rolling along its own plane
+  //   turns no roller (the seed's printed −r·sinβ·ω_r would need ω_rp = −2·0.1·sinβ/0.01 =
+  //   ∓14.14 rad/s).
+  //  Sideways, v_P = [0 0.1]: ω_r = 2·tanβ = ±2 rad/s; the rim's contact point then moves at
+  //   v_P − ω_r·r·e_roll = [∓0.1 0.1], |·| = 0.1·√2 m/s, which the roller must roll off:
+  //   0.1·cosβ + 0.05·sinβ·2·tanβ = 0.1·(cos45° + sin45°) = 0.1·√2 = 0.01·ω_rp → ω_rp =
+  //   14.142 rad/s on every wheel (the seed's sign would give 0: the rim would slide).
+  const double r = 0.05, r_rp = 0.01, b45 = deg(45);
+  const std::vector<Wheel> wheels = {swedishAt("front_left", 0.2, 0.15, deg(90), -b45, r, r_rp),
+                                     swedishAt("front_right", 0.2, -0.15, deg(90), b45, r, r_rp),
+                                     swedishAt("rear_left", -0.2, 0.15, deg(90), b45, r, r_rp),
+                                     swedishAt("rear_right", -0.2, -0.15, deg(90), -b45, r, r_rp)};
+  const double sign[] = {-1, +1, +1, -1};  // tanβ per wheel
+  const InverseKinematics forward = inverseKinematics(wheels, 0.0, Eigen::Vector3d(0.1, 0, 0));
+  const InverseKinematics sideways = inverseKinematics(wheels, 0.0, Eigen::Vector3d(0, 0.1, 0));
+  ASSERT_EQ(forward.status, KinematicsStatus::kOk);
+  ASSERT_EQ(sideways.status, KinematicsStatus::kOk);
+  for (size_t i = 0; i < wheels.size(); ++i) {
+    EXPECT_NEAR(forward.rates[i].omega_r, 2.0, 1e-12) << wheels[i].name;
+    EXPECT_NEAR(forward.rates[i].omega_rp, 0.0, 1e-12) << wheels[i].name;
+    EXPECT_NEAR(sideways.rates[i].omega_r, 2.0 * sign[i], 1e-12) << wheels[i].name;
+    EXPECT_NEAR(sideways.rates[i].omega_rp, 0.1 * std::sqrt(2.0) / r_rp, 1e-12) << wheels[i].name;
+  }
+  // Forward kinematics from the sideways wheel speeds: ᴿq' = [0 0.1 0] and the same rollers.
+  const ForwardKinematicsMap map = forwardKinematicsMap(wheels);
+  ASSERT_EQ(map.status, KinematicsStatus::kOk) << map.message;
+  ASSERT_EQ(map.Z.rows(), 4);
+  const Eigen::Vector4d omega(-2.0, 2.0, 2.0, -2.0);
+  EXPECT_TRUE((map.F * omega).isApprox(Eigen::Vector3d(0, 0.1, 0), kSolveTol));
+  EXPECT_TRUE(
+      (map.Z * omega).isApprox(Eigen::Vector4d::Constant(0.1 * std::sqrt(2.0) / r_rp), kSolveTol));
+  const ForwardKinematics fk = forwardKinematics(wheels, 0.0, omega);
+  EXPECT_EQ(fk.status, KinematicsStatus::kOk);
+  EXPECT_TRUE(fk.zeta.isApprox(map.Z * omega, kSolveTol));
+  expectRoundTrip(wheels);
+}
+
 TEST(RobotConstraints, SwedishBeta90WheelsConstrainLikeFixedWheels) {
   // The differential drive with its two wheels replaced by Swedish wheels at β = 90° (same
   // l, φ, α): C_1 holds their rolling rows [cos(φ+α) sin(φ+α) l·sinα] = [0 1 0], the fixed

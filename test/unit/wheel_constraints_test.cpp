@@ -1,6 +1,7 @@
 // The seed's wheel rows: the differential-drive example's numbers, the geometry behind the
 // signs (contact-point velocity projected on the axle and the rolling direction), the castor's
-// d·α' term, the Swedish wheel's β (β = 0 and β = 90°), and the placement helpers.
+// d·α' term, the Swedish wheel's rows against the physics of its roller contact point (β = 0,
+// 90° and between), and the placement helpers.
 #include "diff_drive_can/wheel_constraints.h"
 
 #include <gtest/gtest.h>
@@ -18,6 +19,7 @@ using diff_drive_can::test::uniform;
 
 namespace {
 
+constexpr double kVelocityTol = 1e-12;  ///< [m/s], velocities of order 1 m/s from sums of products
 
 Eigen::RowVector3d row(double a, double b, double c) { return Eigen::RowVector3d(a, b, c); }
 
@@ -30,6 +32,69 @@ Eigen::Vector3d randomTwist() {
 Eigen::Vector2d pointVelocity(const Eigen::Vector3d& q_dot_R, const Eigen::Vector2d& p) {
   return Eigen::Vector2d(q_dot_R(0) - q_dot_R(2) * p.y(), q_dot_R(1) + q_dot_R(2) * p.x());
 }
+
+/// Rates of a Swedish wheel: its spin and its contact roller's spin [rad/s].
+struct SwedishRates {
+  double omega_r;
+  double omega_rp;
+};
+
+/// World-frame velocity [m/s] of the contact point of a Swedish wheel's lowest roller, from
+/// rigid-body kinematics alone (no constraint row): the chassis (heading θ, origin on the
+/// ground, q' = [x' y' θ']) carries the wheel centre at height r above the contact's vertical
+/// axis (l·cosφ, l·sinφ); the wheel spins at ω_r about its axle e_ax (direction φ+α in the
+/// chassis); the roller's axis runs through the wheel point r − r_rp below the centre, and the
+/// roller spins at ω_rp about n_rp = R_z(β)·(ẑ × e_ax), i.e. its axis e_rp = −n_rp is the
+/// wheel's rolling direction e_ax × ẑ turned by β. The sense of n_rp (not of e_rp) is a
+/// convention; this one matches the seed's −r_rp·ω_rp.
+Eigen::Vector3d rollerContactVelocity(const Wheel& w, double theta, const Eigen::Vector3d& q_dot,
+                                      const SwedishRates& rates) {
+  const Eigen::Vector3d z = Eigen::Vector3d::UnitZ();
+  const Eigen::Matrix3d R_chassis = Eigen::AngleAxisd(theta, z).toRotationMatrix();
+  const Eigen::Vector3d v_O(q_dot(0), q_dot(1), 0.0), Omega_chassis = q_dot(2) * z;
+  const Eigen::Vector3d p_centre =
+      R_chassis * Eigen::Vector3d(w.l * std::cos(w.phi), w.l * std::sin(w.phi), w.r);
+  const Eigen::Vector3d v_centre = v_O + Omega_chassis.cross(p_centre);
+  const Eigen::Vector3d e_ax =
+      R_chassis * Eigen::Vector3d(std::cos(w.phi + w.alpha), std::sin(w.phi + w.alpha), 0.0);
+  const Eigen::Vector3d Omega_wheel = Omega_chassis + rates.omega_r * e_ax;
+  const Eigen::Vector3d v_roller_axis = v_centre + Omega_wheel.cross(-(w.r - w.r_rp) * z);
+  const Eigen::Vector3d n_rp = Eigen::AngleAxisd(w.beta, z) * z.cross(e_ax);
+  const Eigen::Vector3d Omega_roller = Omega_wheel + rates.omega_rp * n_rp;
+  return v_roller_axis + Omega_roller.cross(-w.r_rp * z);
+}
+
+Wheel swedishWheel(double l, double phi, double alpha, double beta, double r, double r_rp) {
+  Wheel w;
+  w.type = WheelType::kSwedish;
+  w.l = l;
+  w.phi = phi;
+  w.alpha = alpha;
+  w.beta = beta;
+  w.r = r;
+  w.r_rp = r_rp;
+  return w;
+}
+
+Wheel randomSwedishWheel(double beta) {
+  return swedishWheel(uniform(0, 1), uniform(-M_PI, M_PI), uniform(-M_PI, M_PI), beta,
+                      uniform(0.02, 0.2), uniform(0.005, 0.02));
+}
+
+/// The (ω_r, ω_rp) that satisfy both rows for q' (needs cos β ≠ 0): the 2×2 system of the rows'
+/// own coefficients, c·[ω_r ω_rp]ᵀ = −[a_rolling·q' a_sliding·q']ᵀ.
+SwedishRates solveRows(const WheelConstraintRows& rows, const Eigen::Vector3d& q_dot) {
+  Eigen::Matrix2d c;
+  c << rows.rolling.c_omega_r, rows.rolling.c_omega_rp, rows.sliding.c_omega_r,
+      rows.sliding.c_omega_rp;
+  const Eigen::Vector2d x =
+      c.inverse() * -Eigen::Vector2d(rows.rolling.a.dot(q_dot), rows.sliding.a.dot(q_dot));
+  return {x(0), x(1)};
+}
+
+/// Roller angles β [deg] for the Swedish property tests (Siegwart calls this angle γ, and the
+/// seed's φ, α his α, β); β = ±90° is the degenerate wheel, tested on its own.
+const double kRollerAnglesDeg[] = {-80, -60, -45, -30, -10, 0, 15, 30, 45, 60, 75, 89};
 
 }  // namespace
 
@@ -143,7 +208,8 @@ TEST(WheelConstraints, CastorSlidingRowHoldsTheSwivelTerm) {
 
 TEST(WheelConstraints, SwedishRowsAreTheFixedRowsAtAlphaPlusBeta) {
   // Seed: the Swedish rows are the fixed wheel's with α → α+β; the rates enter as −r·cosβ·ω_r
-  // (rolling) and −r·sinβ·ω_r − r_rp·ω_rp (sliding).
+  // (rolling) and +r·sinβ·ω_r − r_rp·ω_rp (sliding). The seed prints −r·sinβ·ω_r; the sign
+  // follows from the contact point at rest (the tests below and doc/wheel_model.md).
   for (int k = 0; k < kRandomTrials; ++k) {
     const double l = uniform(0, 1), phi = uniform(-M_PI, M_PI), alpha = uniform(-M_PI, M_PI);
     const double beta = uniform(-M_PI / 2, M_PI / 2), theta = uniform(-M_PI, M_PI);
@@ -153,9 +219,67 @@ TEST(WheelConstraints, SwedishRowsAreTheFixedRowsAtAlphaPlusBeta) {
     EXPECT_TRUE(sw.rolling.a.isApprox(fx.rolling.a, kMachineTol));
     EXPECT_TRUE(sw.sliding.a.isApprox(fx.sliding.a, kMachineTol));
     EXPECT_NEAR(sw.rolling.c_omega_r, -r * std::cos(beta), kMachineTol);
-    EXPECT_NEAR(sw.sliding.c_omega_r, -r * std::sin(beta), kMachineTol);
+    EXPECT_NEAR(sw.sliding.c_omega_r, r * std::sin(beta), kMachineTol);
     EXPECT_DOUBLE_EQ(sw.sliding.c_omega_rp, -r_rp);
     EXPECT_DOUBLE_EQ(sw.rolling.c_omega_rp, 0.0);
+  }
+}
+
+TEST(WheelConstraints, SwedishRowsHoldExactlyWhenTheRollerContactPointIsAtRest) {
+  // For a random chassis motion q' at a random heading, the (ω_r, ω_rp) that satisfy both rows
+  // must leave the roller's contact point at rest: rollerContactVelocity() = 0, computed from
+  // rigid-body kinematics without any row. With the seed's printed −r·sinβ·ω_r the same solve
+  // leaves it sliding along the roller's rolling direction at 2·r·|ω_r·sinβ|: there the
+  // sliding row reads u·v_P − r·sinβ·ω_r − r_rp·ω_rp = 0, while the contact velocity along u is
+  // u·v_P + r·sinβ·ω_r − r_rp·ω_rp (u·e_roll = −sinβ), so the two differ by 2·r·sinβ·ω_r.
+  for (double beta_deg : kRollerAnglesDeg) {
+    for (int k = 0; k < kRandomTrials; ++k) {
+      const Wheel w = randomSwedishWheel(deg(beta_deg));
+      const double theta = uniform(-M_PI, M_PI);
+      const Eigen::Vector3d q_dot = randomTwist();
+      const WheelConstraintRows rows = wheelConstraintRows(w, theta);
+      const SwedishRates rates = solveRows(rows, q_dot);
+      const Eigen::Vector3d v_c = rollerContactVelocity(w, theta, q_dot, rates);
+      // |ω_r| ≤ ~|q'|·(1 + l)/(r·cosβ) ≈ 2000 rad/s at β = 89°: scale the tolerance with it.
+      const double tol = kVelocityTol * (1.0 + std::abs(rates.omega_r) + std::abs(rates.omega_rp));
+      EXPECT_NEAR(v_c.norm(), 0.0, tol) << "beta = " << beta_deg << " deg";
+
+      WheelConstraintRows misprint = rows;
+      misprint.sliding.c_omega_r = -rows.sliding.c_omega_r;
+      const SwedishRates seed_rates = solveRows(misprint, q_dot);
+      const Eigen::Vector3d v_seed = rollerContactVelocity(w, theta, q_dot, seed_rates);
+      EXPECT_NEAR(v_seed.norm(), 2.0 * w.r * std::abs(seed_rates.omega_r * std::sin(w.beta)), tol)
+          << "beta = " << beta_deg << " deg";
+    }
+  }
+}
+
+TEST(WheelConstraints, SwedishResidualsAreTheContactVelocityAlongRollerAxisAndRollerTrack) {
+  // For any rates (also at β = ±90°, where the rows cannot be solved for ω_r): the rolling
+  // residual is v_c·e_rp and the sliding residual v_c·u, with the roller axis
+  // e_rp = R_z(β)·e_roll and its rolling direction u = e_rp turned by +90°, both in the world
+  // frame (e_roll = e_ax × ẑ turned by θ). So both rows hold iff the contact point is at rest.
+  for (double beta_deg : {-90.0, -45.0, 0.0, 30.0, 90.0}) {
+    for (int k = 0; k < kRandomTrials; ++k) {
+      const Wheel w = randomSwedishWheel(deg(beta_deg));
+      const double theta = uniform(-M_PI, M_PI);
+      const Eigen::Vector3d q_dot = randomTwist();
+      const SwedishRates rates{uniform(-20, 20), uniform(-50, 50)};
+      const Eigen::Vector3d v_c = rollerContactVelocity(w, theta, q_dot, rates);
+      const double psi_world = theta + w.phi + w.alpha;
+      const Eigen::Vector3d e_roll(std::sin(psi_world), -std::cos(psi_world), 0.0);
+      const Eigen::Vector3d e_rp = Eigen::AngleAxisd(w.beta, Eigen::Vector3d::UnitZ()) * e_roll;
+      const Eigen::Vector3d u = Eigen::Vector3d::UnitZ().cross(e_rp);
+      const WheelConstraintRows rows = wheelConstraintRows(w, theta);
+      const WheelRates wheel_rates{rates.omega_r, 0.0, rates.omega_rp};
+      EXPECT_NEAR(v_c.z(), 0.0, kVelocityTol);
+      EXPECT_NEAR(constraintResidual(rows.rolling, q_dot, wheel_rates), v_c.dot(e_rp),
+                  10 * kVelocityTol)
+          << "beta = " << beta_deg << " deg";
+      EXPECT_NEAR(constraintResidual(rows.sliding, q_dot, wheel_rates), v_c.dot(u),
+                  10 * kVelocityTol)
+          << "beta = " << beta_deg << " deg";
+    }
   }
 }
 
@@ -175,10 +299,12 @@ TEST(WheelConstraints, SwedishAtBeta90IsAFixedStandardWheel) {
   // β = 90°: rolling [sin(ψ+90°), −cos(ψ+90°), −l·cos(α+90°)] = [cosψ, sinψ, l·sinα] — the fixed
   // wheel's SLIDING row — and r·cos 90° = 0, so it is the pure constraint "no sliding along
   // e_ax". Sliding [cos(ψ+90°), sin(ψ+90°), l·sin(α+90°)] = [−sinψ, cosψ, l·cosα] = −(fixed
-  // rolling row), with −r·ω_r − r_rp·ω_rp: the fixed wheel's rolling constraint for the
-  // equivalent spin ω_eq = −(ω_r + (r_rp/r)·ω_rp). Tested: for every motion and rates, the
-  // Swedish residuals are (fixed sliding residual, −fixed rolling residual at ω_eq), so both
-  // wheels admit exactly the same chassis motions.
+  // rolling row), with +r·ω_r − r_rp·ω_rp: the fixed wheel's rolling constraint for the
+  // equivalent spin ω_eq = ω_r − (r_rp/r)·ω_rp. With the rollers at rest, ω_eq = +ω_r: a wheel
+  // whose rollers are aligned with its axle rolls exactly like a fixed wheel spinning at ω_r
+  // (the seed's printed sign would give ω_eq = −ω_r, the wheel driving backwards).
+  // Tested: for every motion and rates, the Swedish residuals are (fixed sliding residual,
+  // −fixed rolling residual at ω_eq), so both wheels admit exactly the same chassis motions.
   for (int k = 0; k < kRandomTrials; ++k) {
     const double l = uniform(0, 1), phi = uniform(-M_PI, M_PI), alpha = uniform(-M_PI, M_PI);
     const double theta = uniform(-M_PI, M_PI), r = uniform(0.02, 0.2), r_rp = uniform(0.005, 0.02);
@@ -190,11 +316,14 @@ TEST(WheelConstraints, SwedishAtBeta90IsAFixedStandardWheel) {
 
     const Eigen::Vector3d q_dot = randomTwist();
     const WheelRates rates{uniform(-20, 20), 0.0, uniform(-50, 50)};
-    const WheelRates equivalent{-(rates.omega_r + r_rp / r * rates.omega_rp), 0.0, 0.0};
+    const WheelRates equivalent{rates.omega_r - r_rp / r * rates.omega_rp, 0.0, 0.0};
     EXPECT_NEAR(constraintResidual(sw.rolling, q_dot, rates),
                 constraintResidual(fx.sliding, q_dot, equivalent), 1e-12);
     EXPECT_NEAR(constraintResidual(sw.sliding, q_dot, rates),
                 -constraintResidual(fx.rolling, q_dot, equivalent), 1e-12);
+    const WheelRates locked{rates.omega_r, 0.0, 0.0};
+    EXPECT_NEAR(constraintResidual(sw.sliding, q_dot, locked),
+                -constraintResidual(fx.rolling, q_dot, locked), 1e-12);
   }
 }
 
