@@ -6,8 +6,10 @@ geometry:
   wheel_radius_left: 0.05      # r_E [m]
   wheel_separation: 0.30       # b [m], contact point to contact point
 body:
-  mass: 5.0                    # m [kg]
-  inertia: 0.10                # J_θ [kg·m²] about the vertical axis through the axle centre
+  mass: 5.0                    # m [kg], the whole robot, wheels included
+  inertia: 0.10                # J_θ [kg·m²], the whole robot (wheels included, not their spin)
+                               # about the vertical axis through the axle centre, where the
+                               # seed's model puts the centre of mass (doc/model.md)
   linear_friction: 0.5         # β_L [N·s/m]
   angular_friction: 0.05       # β_θ [N·m·s/rad]
 motors:                        # motor-shaft (datasheet) values; the gear ratio refers them to the wheel

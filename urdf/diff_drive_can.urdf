@@ -14,9 +14,15 @@
   unchanged: joint_to_seed = +1 for both (include/diff_drive_can/urdf_geometry.h); a right axis
   of 0 −1 0 would give −1.
 
-  Inertials add up to config/robot.yaml: m = 5.0 kg and J_θ = 0.10 kg·m² about the vertical
-  through the axle centre (body 4.3 kg at x = -0.05 m, wheels 2 x 0.3 kg, caster 0.1 kg; checked in
-  test/unit/urdf_geometry_test.cpp).
+  Inertials match the seed's model J_V = diag(m, J_θ) with config/robot.yaml's numbers: total mass
+  m = 5.0 kg with its centre of mass on the axle centre (x = y = 0), and J_θ = 0.10 kg·m² about the
+  vertical through it, wheels included. Body 4.25 kg with its centre of mass 6 mm ahead of the axle
+  (motors, gearboxes and battery sit on and in front of the axle; the box behind is mostly empty),
+  wheels 2 x 0.3 kg on the axle, ball caster 0.15 kg at x = -0.17 m: 4.25·0.006 = 0.15·0.17.
+  J_θ = body 0.0815545 + 4.25·0.006² + wheels 2·(0.00021 + 0.3·0.15²) + caster 0.0000375 + 0.15·0.17²
+      = 0.0815545 + 0.000153 + 0.01392 + 0.0043725 = 0.1 kg·m².
+  What the seed's model leaves out (the wheels' spin inertia, the caster's own dynamics, the centre
+  of mass height) is listed in doc/model.md; test/unit/urdf_inertials_test.cpp checks the sums.
 -->
 <robot name="diff_drive_can">
   <material name="body_grey"><color rgba="0.55 0.57 0.60 1"/></material>
@@ -31,12 +37,15 @@
     <origin xyz="0 0 0.05" rpy="0 0 0"/>
   </joint>
 
-  <!-- Body box 0.30 x 0.22 x 0.10 m, bottom 0.06 m above the ground; mass towards its rim. -->
+  <!-- Body box 0.30 x 0.22 x 0.10 m, bottom 0.06 m above the ground. Its mass sits 6 mm ahead of
+       the axle and towards the rim: about that point Σm·x² = 0.053034, Σm·y² = 0.0285205 (split
+       as the box's 0.15² : 0.11²), Σm·z² = 0.0035417 (uniform over the 0.10 m height), so
+       izz = Σm(x² + y²) = 0.0815545, ixx = Σm(y² + z²), iyy = Σm(x² + z²). -->
   <link name="base_link">
     <inertial>
-      <origin xyz="-0.05 0 0.06" rpy="0 0 0"/>
-      <mass value="4.3"/>
-      <inertia ixx="0.029" ixy="0" ixz="0" iyy="0.0445" iyz="0" izz="0.072415"/>
+      <origin xyz="0.006 0 0.06" rpy="0 0 0"/>
+      <mass value="4.25"/>
+      <inertia ixx="0.0320622" ixy="0" ixz="0" iyy="0.0565757" iyz="0" izz="0.0815545"/>
     </inertial>
     <visual name="body">
       <origin xyz="-0.05 0 0.06" rpy="0 0 0"/>
@@ -112,11 +121,11 @@
     <origin xyz="-0.17 0 -0.025" rpy="0 0 0"/>
   </joint>
   <link name="caster_wheel">
-    <!-- Solid sphere m = 0.1 kg: I = 2 m r^2/5. -->
+    <!-- Solid sphere m = 0.15 kg (with its socket): I = 2 m r^2/5. -->
     <inertial>
       <origin xyz="0 0 0" rpy="0 0 0"/>
-      <mass value="0.1"/>
-      <inertia ixx="0.000025" ixy="0" ixz="0" iyy="0.000025" iyz="0" izz="0.000025"/>
+      <mass value="0.15"/>
+      <inertia ixx="0.0000375" ixy="0" ixz="0" iyy="0.0000375" iyz="0" izz="0.0000375"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>

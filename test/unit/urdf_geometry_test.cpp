@@ -1,11 +1,10 @@
 // Geometry, sign factors and wheel model from the URDF: the package's urdf/diff_drive_can.urdf
-// (b = 0.30 m, r = 0.05 m, the seed's differential-drive matrices, inertials = robot.yaml),
-// the full transform chain, the joint-axis sign, and one error per kind of bad URDF, each
-// naming the offending joint.
+// (b = 0.30 m, r = 0.05 m, the seed's differential-drive matrices), the full transform chain,
+// the joint-axis sign, and one error per kind of bad URDF, each naming the offending joint.
+// The URDF's inertials are checked in urdf_inertials_test.
 #include "diff_drive_can/urdf_geometry.h"
 
 #include <gtest/gtest.h>
-#include <urdf_parser/urdf_parser.h>
 
 #include <cmath>
 #include <fstream>
@@ -422,28 +421,4 @@ TEST(UrdfDifferentialDriveCheck, SwivelWheelWithoutOffsetBindsTheChassis) {
 TEST(UrdfDifferentialDriveCheck, ErrorsOfTheGeometryPassThrough) {
   expectError(checkDifferentialDrive(packageUrdf(), kRight, "left_joint"),
               UrdfStatus::kMissingJoint, "left_joint");
-}
-
-TEST(UrdfInertials, AddUpToRobotYamlMassAndInertia) {
-  // Σm = 5.0 kg and Σ(I_zz + m·(x² + y²)) = 0.10 kg·m² about the vertical through the axle
-  // centre (base_footprint's z axis), config/robot.yaml's body/mass and body/inertia.
-  const urdf::ModelInterfaceSharedPtr model = urdf::parseURDF(packageUrdf());
-  ASSERT_TRUE(model);
-  const RobotParameters yaml = loadRobotParametersFromYaml(PACKAGE_SOURCE_DIR "/config/robot.yaml");
-  std::vector<urdf::LinkSharedPtr> links;
-  model->getLinks(links);
-  double mass = 0.0, J = 0.0;
-  for (const auto& link : links) {
-    if (!link->inertial) continue;
-    Eigen::Vector3d p(link->inertial->origin.position.x, link->inertial->origin.position.y, 0.0);
-    for (urdf::LinkConstSharedPtr l = link; l->parent_joint;
-         l = model->getLink(l->parent_joint->parent_link_name)) {
-      const auto& t = l->parent_joint->parent_to_joint_origin_transform.position;
-      p += Eigen::Vector3d(t.x, t.y, 0.0);  // every joint origin of this URDF is unrotated
-    }
-    mass += link->inertial->mass;
-    J += link->inertial->izz + link->inertial->mass * p.squaredNorm();
-  }
-  EXPECT_NEAR(mass, yaml.mass, 1e-9);
-  EXPECT_NEAR(J, yaml.inertia, 1e-6);
 }
