@@ -4,6 +4,8 @@
 <launch>
   <arg name="can_interface" default="vcan0"/>
   <arg name="out_dir" default="/tmp"/>
+  <!-- pattern: what drive_path.py drives, "square,figure8", "square" or "figure8" -->
+  <arg name="pattern" default="square,figure8"/>
   <!-- inside user-mode-linux a ROS hand-off can stall tens of ms: a watchdog with margin -->
   <arg name="watchdog_timeout" default="0.15"/>
   <!-- bag: a path to record tf, odometry, its path, ground truth and joint states to; "" none -->
@@ -17,6 +19,7 @@
   <param name="can/feedback_timeout" value="0.5"/>
   <node pkg="diff_drive_can" type="drive_path.py" name="drive_path" required="true" output="screen">
     <param name="wait_timeout" value="240"/>
+    <param name="pattern" value="$(arg pattern)"/>
     <param name="csv" value="$(arg out_dir)/diff_drive_can_run.csv"/>
     <param name="png" value="$(arg out_dir)/diff_drive_can_run.png"/>
   </node>

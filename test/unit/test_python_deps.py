@@ -9,7 +9,8 @@ package to be in the PACKAGES=( ... ) list parsed from scripts/setup itself, or 
 dependencies of those packages as they are installed here (Depends and Pre-Depends,
 recursively, read with dpkg-query; for an alternative `a | b` the first installed one, for a
 virtual package its installed providers; Recommends do not count: setup installs with
---no-install-recommends).
+--no-install-recommends). Debian's Essential packages (bash, coreutils, ...) count as
+listed: every Debian system has them, and no package declares them.
 
 The rule holds for the standard library too, with no exception: its files belong to
 python3.11's own packages (libpython3.11-stdlib, libpython3.11-minimal; a built-in module
@@ -167,20 +168,20 @@ def owners(paths):
 
 
 def installed_packages():
-    """{package: (depends, provides)} of the installed packages (dpkg-query)."""
-    fmt = "${Package}\t${Status}\t${Depends}\t${Pre-Depends}\t${Provides}\n"
+    """{package: (depends, provides, essential)} of the installed packages (dpkg-query)."""
+    fmt = "${Package}\t${Status}\t${Depends}\t${Pre-Depends}\t${Provides}\t${Essential}\n"
     out = subprocess.run(["dpkg-query", "-W", "-f", fmt], stdout=subprocess.PIPE,
                          universal_newlines=True, check=True, timeout=300).stdout
     packages = {}
     for line in out.splitlines():
         fields = line.split("\t")
-        if len(fields) != 5 or not fields[1].endswith(" installed"):
+        if len(fields) != 6 or not fields[1].endswith(" installed"):
             continue
-        name, _, depends, pre_depends, provides = fields
+        name, _, depends, pre_depends, provides, essential = fields
         groups = [g for g in (depends + "," + pre_depends).split(",") if g.strip()]
         alternatives = [[package_name(a) for a in g.split("|")] for g in groups]
         packages[name] = (alternatives, [package_name(p) for p in provides.split(",")
-                                         if p.strip()])
+                                         if p.strip()], essential == "yes")
     return packages
 
 
@@ -190,12 +191,14 @@ def package_name(relation):
 
 
 def dependency_closure(roots, packages):
-    """roots and everything they depend on as installed here (see the module doc)."""
+    """roots, the Essential packages (on every Debian system, never declared as dependencies:
+    bash, coreutils, ...) and everything they depend on as installed here (see the module doc)."""
     providers = {}
-    for name, (_, provides) in packages.items():
+    for name, (_, provides, _) in packages.items():
         for virtual in provides:
             providers.setdefault(virtual, []).append(name)
-    closure, todo = set(), list(roots)
+    closure = set()
+    todo = list(roots) + [name for name, (_, _, essential) in packages.items() if essential]
     while todo:
         name = todo.pop()
         if name in closure or name not in packages:
