@@ -384,15 +384,21 @@ def check_decode_candump():
 
 def check_ip_link():
     """The bus commands on vcan1 (can0 is the real robot's): down, txqueuelen, up, show."""
+    rc, out = run("cat /sys/class/net/vcan1/tx_queue_len")
+    assert rc == 0, out
+    queue_len = int(out)
     try:
-        for command in ("ip link set vcan1 down", "ip link set vcan1 txqueuelen 1000",
-                        "ip link set up vcan1"):
-            rc, out = run(command)
-            assert rc == 0, command + ": " + out
+        assert run("ip link set vcan1 txqueuelen 10")[0] == 0
+        rc, out = run("ip link set vcan1 down && ip link show vcan1")
+        assert rc == 0 and ",UP" not in out, out
+        rc, out = run("ip link set vcan1 txqueuelen 1000 && ip link set up vcan1")
+        assert rc == 0, out
         rc, out = run("ip -details -statistics link show vcan1")
-        assert rc == 0 and "qlen 1000" in out and "RX:" in out and "vcan" in out, out
+        assert rc == 0 and ",UP" in out and "qlen 1000" in out and "RX:" in out, out
+        rc, out = run("ip -details link show vcan1")
+        assert rc == 0 and "link/can" in out and "promiscuity" in out, out  # the details
     finally:
-        run("ip link set vcan1 txqueuelen 10 && ip link set up vcan1")
+        run("ip link set vcan1 txqueuelen %d && ip link set up vcan1" % queue_len)
 
 
 def check_ip_can_bitrate():
