@@ -430,14 +430,14 @@ def check_with_vcan():
     assert rc == 3, out
 
 
-def check_wheel_model(ros):
+def check_wheel_model():
     """wheel_model: --help, a YAML wheel list, a URDF through rosrun (the bring-up's check)."""
     rc, out = run(os.path.join(DEVEL_LIB, "wheel_model") + " --help")
     assert rc == 0 and out.startswith("usage: wheel_model CONFIG.yaml"), out
-    rc, out = run("rosrun diff_drive_can wheel_model --urdf urdf/diff_drive_can.urdf", env=ros)
+    rc, out = run("rosrun diff_drive_can wheel_model --urdf urdf/diff_drive_can.urdf")
     assert rc == 0, out
     assert "differential drive: ok (two coaxial fixed wheels, delta_m = 2)" in out, out
-    rc, out = run("rosrun diff_drive_can wheel_model config/wheel_model_diff_drive.yaml", env=ros)
+    rc, out = run("rosrun diff_drive_can wheel_model config/wheel_model_diff_drive.yaml")
     assert rc == 0 and "robot: config/wheel_model_diff_drive.yaml (3 wheels)" in out, out
 
 
