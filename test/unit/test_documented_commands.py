@@ -40,7 +40,6 @@ import glob
 import os
 import pty
 import re
-import select
 import shutil
 import signal
 import subprocess
@@ -359,23 +358,26 @@ def check_decode_candump():
     frames = ["201#DC050100", "201#00000200", "202#00000000"]
     try:
         with Background("candump -L vcan0 > %s" % log) as dump:
-            time.sleep(3)  # candump has bound its socket (no output to wait for)
+            time.sleep(3)  # candump has bound its socket (it prints nothing to wait for)
             for frame in frames:
                 rc, out = run("cansend vcan0 " + frame)
                 assert rc == 0, out
-            deadline = time.monotonic() + COMMAND_S
-            while time.monotonic() < deadline and open(log).read().count("\n") < 3:
-                time.sleep(0.5)
+            time.sleep(2)
+            assert dump.stop() == 0  # Ctrl-C, as a user ends it; the log is flushed then
         lines = open(log).read().splitlines()
         assert [line.split()[1:] for line in lines] == [["vcan0", f] for f in frames], lines
         rc, out = run("/usr/bin/python3 scripts/decode_candump.py " + log)
         assert rc == 0, out
-        assert "vcan0 MotorCommand_1 Voltage=1.5 V Enable=on" in out, out
+        decoded = [line.split(None, 1)[1] for line in out.splitlines()]
+        assert decoded == ["vcan0 MotorCommand_1 Voltage=1.5 V Enable=on Brake=released Counter=0",
+                           "vcan0 MotorCommand_1 Voltage=0.0 V Enable=off Brake=brake Counter=0",
+                           "vcan0 MotorCommand_2 Voltage=0.0 V Enable=off Brake=released Counter=0"
+                           ], out
         rc, out = run("/usr/bin/python3 scripts/decode_candump.py --json " + log)
         assert rc == 0 and '"name": "MotorCommand_2"' in out, out
         rc, out = run("candump -L -n 1 vcan0 | /usr/bin/python3 scripts/decode_candump.py - &"
                       " sleep 3; cansend vcan0 202#00000000; wait", timeout=COMMAND_S)
-        assert rc == 0 and "MotorCommand_2 Voltage=0 V" in out, out
+        assert rc == 0 and "vcan0 MotorCommand_2 Voltage=0.0 V Enable=off" in out, out
         rc, out = run("/usr/bin/python3 scripts/decode_candump.py --check-dbc")
         assert rc == 0, out
     finally:
