@@ -293,11 +293,12 @@ def shown(proc):
 # The checks: one per group of documented commands
 # ------------------------------------------------------------------------------------------
 def check_run_demo(ros):
-    """bash scripts/run_demo: setup, model_demo, the drive on vcan0 and its table (the square
-    only, to keep the suite short: `pattern:=square`, a documented argument)."""
+    """bash scripts/run_demo: model_demo, the drive on vcan0 and its table (the square only, to
+    keep the suite short: `pattern:=square`, a documented argument). Its first step, setup, is
+    check_setup's: here --no-setup."""
     out_dir = tempfile.mkdtemp(prefix="doc_commands_demo_")
     try:
-        rc, out = run("bash scripts/run_demo pattern:=square out_dir:=%s" % out_dir,
+        rc, out = run("bash scripts/run_demo --no-setup pattern:=square out_dir:=%s" % out_dir,
                       timeout=DEMO_S, env=ros)
         assert rc == 0, out[-4000:]
         assert re.search(r"^distance driven \(ground truth\)\s+\[m\]\s+[0-9.]+$", out, re.M), out
@@ -316,11 +317,17 @@ def check_run_tests():
 
 
 def check_setup():
-    """scripts/setup --tests: nothing to install (the suite runs after it), an up-to-date build."""
-    rc, out = run("scripts/setup --tests", timeout=DEMO_S)
-    assert rc == 0, out[-4000:]
-    assert "setup: installing" not in out, out
-    assert re.search(r"^setup: workspace .*_build/ws built$", out, re.M), out
+    """scripts/setup [--tests]: scripts/run_tests runs `scripts/setup --tests` on the host right
+    before this suite and stops when it fails (inside user-mode-linux setup's no-op build takes
+    over 15 min: make's stat calls through hostfs). Its log shows the test build done, and
+    every package it lists is installed (test_python_deps checks the list itself)."""
+    with open(os.path.join(REPO, "_build", "build.log")) as f:
+        log = f.read()
+    assert re.search(r'Running command: "make -j\d+ tests"', log), log[-2000:]
+    assert re.search(r"^\[100%\] Built target tests$", log, re.M), log[-2000:]
+    import test_python_deps as deps
+    installed = deps.installed_packages()
+    assert not [p for p in deps.setup_packages() if p not in installed]
 
 
 def check_test_suite():
@@ -337,10 +344,10 @@ def check_test_suite():
 
 
 def check_bench():
-    """scripts/bench prints ns per call."""
-    rc, out = run("scripts/bench", timeout=DEMO_S)
+    """scripts/bench prints ns per call (its setup step is check_setup's: --no-setup)."""
+    rc, out = run("scripts/bench --no-setup", timeout=DEMO_S)
     assert rc == 0, out[-4000:]
-    assert re.search(r"\d+(\.\d+)? ns", out), out
+    assert re.search(r"^Odometry::update\s+[0-9.]+ ns$", out, re.M), out
 
 
 def check_rviz_screenshot():
