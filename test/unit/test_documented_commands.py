@@ -167,6 +167,7 @@ def fenced_commands(name, start, block):
 def environment(**extra):
     env = dict(os.environ)
     env["PATH"] = SAFE_PATH + ":" + env.get("PATH", "")
+    env["PYTHONUNBUFFERED"] = "1"  # rostopic echo into a pipe: each message as it comes
     env.update(extra)
     return env
 
@@ -301,8 +302,8 @@ def check_run_demo(ros):
         rc, out = run("bash scripts/run_demo --no-setup pattern:=square out_dir:=%s" % out_dir,
                       timeout=DEMO_S, env=ros)
         assert rc == 0, out[-4000:]
-        assert re.search(r"^distance driven \(ground truth\)\s+\[m\]\s+[0-9.]+$", out, re.M), out
-        assert re.search(r"^final position error\s+\[m\]\s+0\.00", out, re.M), out
+        assert re.search(r"^\s*distance driven \(ground truth\)\s+\[m\]\s+[0-9.]+$", out, re.M), out
+        assert re.search(r"^\s*final position error\s+\[m\]\s+0\.00", out, re.M), out
         assert os.path.getsize(os.path.join(out_dir, "diff_drive_can_run.png")) > 0
     finally:
         shutil.rmtree(out_dir, ignore_errors=True)
