@@ -440,6 +440,20 @@ def check_with_vcan():
     assert rc == 3, out
 
 
+def check_fetch_uml_fallback():
+    """scripts/fetch-uml-fallback: its usage; where the fallback is there (scripts/run_tests'
+    harness tests fetch it on the host, before this suite), the one line naming it. The
+    download itself needs the network, which the vcan guest does not have: test/harness
+    runs it on the host."""
+    rc, out = run("scripts/fetch-uml-fallback --help")
+    assert rc == 0 and "Usage: scripts/fetch-uml-fallback" in out, out
+    if os.path.exists(os.path.join(REPO, "_build", "uml-fallback", "fallback.env")):
+        rc, out = run("scripts/fetch-uml-fallback")
+        assert rc == 0, out
+        assert re.search(r"^fetch-uml-fallback: user-mode-linux \S+ \(kernel [0-9.]+\) from "
+                         r"http\S+ \S+, fetched \d{4}-\d\d-\d\d", out, re.M), out
+
+
 def check_wheel_model():
     """wheel_model: --help, a YAML wheel list, a URDF through rosrun (the bring-up's check)."""
     rc, out = run(os.path.join(DEVEL_LIB, "wheel_model") + " --help")
@@ -542,6 +556,7 @@ CHECKS = [
     (r"^scripts/test_suite\b", "test_suite"),
     (r"^scripts/with-vcan -- roslaunch", "with_vcan"),
     (r"^scripts/with-vcan\b", "with_vcan"),
+    (r"^scripts/fetch-uml-fallback$", "fetch_uml_fallback"),
     (r"^scripts/bench$", "bench"),
     (r"^scripts/rviz_screenshot$", "rviz_screenshot"),
     (r"^(/usr/bin/python3 )?scripts/decode_candump\.py\b", "decode_candump"),
@@ -576,6 +591,7 @@ CHECK_FUNCTIONS = {
     "model_demo": check_model_demo, "base_launch_can0": check_base_launch_can0,
     "two_robots": check_two_robots, "sim_launch": check_sim_launch,
     "display_launch": check_display_launch, "ubuntu_only": check_ubuntu_only,
+    "fetch_uml_fallback": check_fetch_uml_fallback,
 }
 
 
