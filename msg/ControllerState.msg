@@ -1,5 +1,6 @@
 # One period of base_controller: the limited reference, the wheel-speed setpoints, the
-# measurement and the voltages sent. header.stamp: the period's time (CLOCK_REALTIME).
+# measurement and the voltages sent. header.stamp: the period's time (CLOCK_REALTIME, the
+# clock of the kernel receive stamps).
 Header header
 float64 linear_ref      # v_ref after the limiter [m/s]
 float64 angular_ref     # ω_ref after the limiter [rad/s]
@@ -11,7 +12,8 @@ float64 right_feedforward  # E_ff,D [V]
 float64 left_feedforward   # E_ff,E [V]
 float64 right_voltage   # e_D sent [V]
 float64 left_voltage    # e_E sent [V]
-bool enable             # false: controllers offline, commands sent disabled (0 V)
+bool enable             # the Enable flag sent; false: a controller offline, 0 V with Enable = 0
+                        # (bridges off, the wheels coast)
 bool right_saturated    # |E_D| hit the supply voltage
 bool left_saturated
 bool cmd_vel_timed_out

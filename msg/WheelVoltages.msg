@@ -2,4 +2,5 @@
 Header header
 float64 right   # e_D [V]
 float64 left    # e_E [V]
-bool enable     # false: controllers brake (0 V, bridge shorted)
+bool enable     # the Enable flag; false: bridges off, the wheels coast (the voltages are not
+                # applied; nothing here sets the Brake flag)

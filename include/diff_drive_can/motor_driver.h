@@ -5,8 +5,8 @@
 // status().can is not sendable and checkLink() reports the link up.
 //
 // Clock: every *_ns time is CLOCK_REALTIME in ns since the Unix epoch, the clock of the
-// kernel receive stamps (SO_TIMESTAMPNS). `now_ns` arguments must come from the same clock
-// (realtimeNs(), or ros::Time::now() without sim time); ages are now_ns − stamp_ns.
+// kernel receive stamps (SO_TIMESTAMPNS). `now_real_ns` arguments must come from the same clock
+// (realtimeNs(), or ros::Time::now() without sim time); ages are now_real_ns − stamp_real_ns.
 #pragma once
 
 #include <cstdint>
@@ -50,7 +50,7 @@ struct WheelChannelState {
   bool baseline = false;
   int32_t ticks = 0;           ///< raw encoder count [tick], wraps modulo 2^32
   int64_t position_ticks = 0;  ///< unwrapped count [tick]: first raw count + Σ tickDelta
-  int64_t stamp_ns = 0;        ///< kernel receive stamp [ns, realtime]
+  int64_t stamp_real_ns = 0;   ///< kernel receive stamp [ns, realtime]
   double current = 0.0;        ///< armature current [A]
   uint8_t status = 0;          ///< protocol::kStatus* bits
   uint8_t counter = 0;         ///< rolling frame counter
@@ -58,11 +58,11 @@ struct WheelChannelState {
   // The sample before it (valid when has_previous; never across a baseline).
   bool has_previous = false;
   int64_t previous_position_ticks = 0;  ///< [tick]
-  int64_t previous_stamp_ns = 0;        ///< [ns, realtime]
+  int64_t previous_stamp_real_ns = 0;   ///< [ns, realtime]
   // Latest heartbeat.
   bool has_heartbeat = false;
   protocol::Heartbeat heartbeat;
-  int64_t heartbeat_stamp_ns = 0;  ///< [ns, realtime]
+  int64_t heartbeat_stamp_real_ns = 0;  ///< [ns, realtime]
   // Counters.
   uint64_t feedback_frames = 0;
   uint64_t heartbeat_frames = 0;
@@ -75,14 +75,16 @@ struct WheelChannelState {
   int64_t heartbeat_timeout_ns = 0;
   int64_t feedback_timeout_ns = 0;
 
-  bool heartbeatFresh(int64_t now_ns) const {
-    return has_heartbeat && now_ns - heartbeat_stamp_ns <= heartbeat_timeout_ns;
+  bool heartbeatFresh(int64_t now_real_ns) const {
+    return has_heartbeat && now_real_ns - heartbeat_stamp_real_ns <= heartbeat_timeout_ns;
   }
-  bool feedbackFresh(int64_t now_ns) const {
-    return has_sample && now_ns - stamp_ns <= feedback_timeout_ns;
+  bool feedbackFresh(int64_t now_real_ns) const {
+    return has_sample && now_real_ns - stamp_real_ns <= feedback_timeout_ns;
   }
-  /// Heartbeat and feedback both fresh at now_ns [ns, realtime].
-  bool online(int64_t now_ns) const { return heartbeatFresh(now_ns) && feedbackFresh(now_ns); }
+  /// Heartbeat and feedback both fresh at now_real_ns [ns, realtime].
+  bool online(int64_t now_real_ns) const {
+    return heartbeatFresh(now_real_ns) && feedbackFresh(now_real_ns);
+  }
 };
 
 /// Result of sendVoltages(): the codec status and the send result of each frame.
@@ -105,7 +107,7 @@ struct MotorDriverStatus {
   uint64_t commands_sent = 0;           ///< command frames handed to the kernel
   uint64_t command_encode_errors = 0;   ///< sendVoltages() calls refused by the codec
   uint64_t read_cap_hits = 0;           ///< processIncoming() calls that stopped at the cap
-  int64_t last_command_ns = 0;          ///< now_ns of the latest sendVoltages() [ns, realtime]
+  int64_t last_command_real_ns = 0;     ///< now_real_ns of the latest sendVoltages() [ns, realtime]
 };
 
 class MotorDriver {
@@ -123,33 +125,37 @@ class MotorDriver {
   int fd() const { return can_.fd(); }
 
   /// Reads pending frames until would_block, a failure or max_frames_per_call, and updates
-  /// the wheel states. now_ns [ns, realtime] is only used to note controllers that went
+  /// the wheel states. now_real_ns [ns, realtime] is only used to note controllers that went
   /// offline (offline_events; their next sample is a baseline). Returns the number of
   /// frames read (data and error frames).
-  int processIncoming(int64_t now_ns);
+  int processIncoming(int64_t now_real_ns);
 
   /// Encodes E_D = e_right_V and E_E = e_left_V [V] with the enable flag and each node's
   /// rolling counter, and sends both frames (right first) without blocking. A command that
   /// does not encode (NaN, |E| > kMaxCommandVoltage) sends neither frame: the controllers'
-  /// watchdog brakes, or send sendVoltages(0, 0, false, now) to stop at once. A counter
+  /// watchdog brakes once its time has passed. sendVoltages(0, 0, false, now) instead turns
+  /// both bridges off at once (Enable = 0: the wheels coast, they are not braked). A counter
   /// advances only when its frame was sent, so the counters on the bus are consecutive.
-  CommandSendResult sendVoltages(double e_right_V, double e_left_V, bool enable, int64_t now_ns);
+  CommandSendResult sendVoltages(double e_right_V, double e_left_V, bool enable,
+                                 int64_t now_real_ns);
 
   WheelChannelState right() const { return right_; }
   WheelChannelState left() const { return left_; }
-  /// Both controllers online at now_ns [ns, realtime].
-  bool online(int64_t now_ns) const { return right_.online(now_ns) && left_.online(now_ns); }
+  /// Both controllers online at now_real_ns [ns, realtime].
+  bool online(int64_t now_real_ns) const {
+    return right_.online(now_real_ns) && left_.online(now_real_ns);
+  }
 
   MotorDriverStatus status() const;
   const MotorDriverConfig& config() const { return config_; }
   const std::vector<std::string>& configErrors() const { return config_errors_; }
 
  private:
-  void handleFrame(const CanFrame& frame, int64_t stamp_ns);
+  void handleFrame(const CanFrame& frame, int64_t stamp_real_ns);
   void handleFeedback(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                      int64_t stamp_ns);
+                      int64_t stamp_real_ns);
   void handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                       int64_t stamp_ns);
+                       int64_t stamp_real_ns);
   SendResult sendCommand(uint8_t& counter, const CanFrame& frame);
 
   MotorDriverConfig config_;

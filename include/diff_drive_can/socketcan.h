@@ -129,13 +129,13 @@ struct SocketCanStatus {
   uint64_t tx_not_ready = 0;   ///< send() calls refused because the state was not sendable
   uint64_t error_frames = 0;   ///< error frames received
   uint64_t bus_off_count = 0;  ///< bus-off error frames received
-  uint32_t error_classes_seen = 0;    ///< OR of the classes of every error frame (can_error::k*)
-  uint32_t last_error_class = 0;      ///< classes of the latest error frame
-  uint8_t last_controller_error = 0;  ///< data[1] of the latest kController error frame
-  bool error_warning = false;         ///< controller at the warning level (still error-active)
-  uint8_t tx_error_counter = 0;       ///< TEC from the latest kCounters error frame
-  uint8_t rx_error_counter = 0;       ///< REC from the latest kCounters error frame
-  int64_t last_error_frame_ns = 0;    ///< kernel stamp of the latest error frame [ns, realtime]
+  uint32_t error_classes_seen = 0;       ///< OR of the classes of every error frame (can_error::k*)
+  uint32_t last_error_class = 0;         ///< classes of the latest error frame
+  uint8_t last_controller_error = 0;     ///< data[1] of the latest kController error frame
+  bool error_warning = false;            ///< controller at the warning level (still error-active)
+  uint8_t tx_error_counter = 0;          ///< TEC from the latest kCounters error frame
+  uint8_t rx_error_counter = 0;          ///< REC from the latest kCounters error frame
+  int64_t last_error_frame_real_ns = 0;  ///< kernel stamp of the latest error frame [ns, realtime]
 
   bool sendable() const { return isSendable(state); }
 };
@@ -171,8 +171,8 @@ class SocketCan {
   /// The socket for poll/epoll (POLLIN), −1 when closed. Changes on open()/recover().
   int fd() const { return fd_; }
 
-  /// Reads one frame without blocking. stamp_ns is its kernel receive time [ns, realtime].
-  ReceiveResult receive(CanFrame& frame, int64_t& stamp_ns);
+  /// Reads one frame without blocking. stamp_real_ns is its kernel receive time [ns, realtime].
+  ReceiveResult receive(CanFrame& frame, int64_t& stamp_real_ns);
   /// Writes one frame without blocking; refuses unless sendable (ready / error_passive).
   SendResult send(const CanFrame& frame);
 
@@ -184,7 +184,7 @@ class SocketCan {
   void setState(CanState state, int error_code, const char* what);
   void fail(CanState state, int error_code, const char* what);  ///< closes the fd, then setState
   bool openSocket();
-  void decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_ns);
+  void decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_real_ns);
 
   SocketCanConfig config_;
   char ifname_[kMaxInterfaceNameLength + 1] = "";

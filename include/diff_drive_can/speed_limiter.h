@@ -48,7 +48,7 @@ struct SpeedLimiterParameters {
 /// What the last limit() call did with its input.
 enum class LimiterStatus {
   kOk,
-  kNonFiniteTarget,  ///< target was NaN or ±inf: treated as 0 (brake within the limits)
+  kNonFiniteTarget,  ///< target was NaN or ±inf: treated as 0 (decelerate within the limits)
   kInvalidPeriod,    ///< dt ≤ 0 or not finite: state held, previous velocity returned
 };
 
@@ -98,7 +98,7 @@ class TwistLimiter {
   explicit TwistLimiter(const TwistLimiterParameters& params = TwistLimiterParameters());
 
   /// Limits V_target = [v ω]ᵀ [m/s, rad/s] over dt [s]; returns V_ref. If either component
-  /// is not finite the whole command is replaced by 0 (brake), lastStatus() tells.
+  /// is not finite the whole command is replaced by 0 (decelerate), lastStatus() tells.
   /// preserve_turning_radius acts on the velocity limits only: while acceleration or jerk
   /// limits are active the two axes ramp independently (v/ω is exact again once settled).
   Eigen::Vector2d limit(const Eigen::Vector2d& V_target, double dt);

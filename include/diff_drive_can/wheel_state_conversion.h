@@ -16,8 +16,8 @@ struct TicksPerRadian {
   TicksPerRadian(const RobotParameters& p, double counts_per_rev);
 };
 
-/// Fills one WheelState from a driver channel; now_ns [ns, realtime] for `online`.
-void toWheelStateMsg(const WheelChannelState& wheel, double ticks_per_rad, int64_t now_ns,
+/// Fills one WheelState from a driver channel; now_real_ns [ns, realtime] for `online`.
+void toWheelStateMsg(const WheelChannelState& wheel, double ticks_per_rad, int64_t now_real_ns,
                      WheelState& msg);
 
 /// Tracks the sample sequences and says when a WheelStates message is due: when both wheels
@@ -25,7 +25,7 @@ void toWheelStateMsg(const WheelChannelState& wheel, double ticks_per_rad, int64
 class WheelStatesAssembler {
  public:
   /// True when `out` was filled with a new message.
-  bool update(const MotorDriver& driver, const TicksPerRadian& tpr, int64_t now_ns,
+  bool update(const MotorDriver& driver, const TicksPerRadian& tpr, int64_t now_real_ns,
               WheelStates& out);
 
  private:

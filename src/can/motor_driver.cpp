@@ -82,15 +82,15 @@ bool MotorDriver::open() {
 
 bool MotorDriver::recover() { return can_.recover(); }
 
-int MotorDriver::processIncoming(int64_t now_ns) {
+int MotorDriver::processIncoming(int64_t now_real_ns) {
   int frames = 0;
   while (frames < config_.max_frames_per_call) {
     CanFrame frame;
-    int64_t stamp_ns = 0;
-    const ReceiveResult r = can_.receive(frame, stamp_ns);
+    int64_t stamp_real_ns = 0;
+    const ReceiveResult r = can_.receive(frame, stamp_real_ns);
     if (r == ReceiveResult::frame) {
       ++frames;
-      handleFrame(frame, stamp_ns);
+      handleFrame(frame, stamp_real_ns);
     } else if (r == ReceiveResult::error_frame) {
       ++frames;
     } else {
@@ -105,17 +105,17 @@ int MotorDriver::processIncoming(int64_t now_ns) {
   } wheels[2] = {{right_, right_was_online_, right_rebaseline_},
                  {left_, left_was_online_, left_rebaseline_}};
   for (auto& w : wheels) {
-    const bool online = w.wheel.online(now_ns);
+    const bool online = w.wheel.online(now_real_ns);
     if (w.was_online && !online) ++w.wheel.offline_events;
     // Without heartbeats the controller may have restarted its count unseen: rebaseline.
     // Late feedback alone (a stalled bus or sender) keeps the counter's continuity.
-    if (!w.wheel.heartbeatFresh(now_ns)) w.rebaseline = true;
+    if (!w.wheel.heartbeatFresh(now_real_ns)) w.rebaseline = true;
     w.was_online = online;
   }
   return frames;
 }
 
-void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
+void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_real_ns) {
   protocol::FrameType type;
   uint8_t node = 0;
   if (protocol::parseFrameId(frame.id, type, node) != protocol::CodecStatus::ok) {
@@ -131,10 +131,10 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
   bool& rebaseline = is_right ? right_rebaseline_ : left_rebaseline_;
   switch (type) {
     case protocol::FrameType::feedback:
-      handleFeedback(wheel, rebaseline, frame, stamp_ns);
+      handleFeedback(wheel, rebaseline, frame, stamp_real_ns);
       break;
     case protocol::FrameType::heartbeat:
-      handleHeartbeat(wheel, rebaseline, frame, stamp_ns);
+      handleHeartbeat(wheel, rebaseline, frame, stamp_real_ns);
       break;
     case protocol::FrameType::command:
       ++status_.foreign_command_frames;  // our own frames are not looped back to us
@@ -143,7 +143,7 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
 }
 
 void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                                 int64_t stamp_ns) {
+                                 int64_t stamp_real_ns) {
   protocol::EncoderFeedback feedback;
   if (protocol::decodeFeedback(frame, wheel.node_id, feedback) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -151,7 +151,7 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, con
     return;
   }
   ++wheel.feedback_frames;
-  const int64_t gap_ns = stamp_ns - wheel.stamp_ns;
+  const int64_t gap_ns = stamp_real_ns - wheel.stamp_real_ns;
   const bool continuous = wheel.has_sample && gap_ns >= 0;
   if (continuous && gap_ns <= wheel.feedback_timeout_ns && feedback.counter == wheel.counter &&
       feedback.ticks == wheel.ticks) {
@@ -161,7 +161,7 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, con
   // The tick counter is absolute, so a late sample still continues it. A sample is a baseline
   // when it is the first, when the stamps went backwards, when the controller's heartbeats
   // lapsed (it may have restarted unseen) or when it reported a restart (boot).
-  const bool heartbeat_fresh = wheel.heartbeatFresh(stamp_ns);
+  const bool heartbeat_fresh = wheel.heartbeatFresh(stamp_real_ns);
   const bool baseline = !continuous || !heartbeat_fresh || rebaseline;
   rebaseline = !heartbeat_fresh;
   if (baseline) {
@@ -171,7 +171,7 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, con
   } else {
     wheel.lost_feedback_frames += protocol::counterGap(feedback.counter, wheel.counter);
     wheel.previous_position_ticks = wheel.position_ticks;
-    wheel.previous_stamp_ns = wheel.stamp_ns;
+    wheel.previous_stamp_real_ns = wheel.stamp_real_ns;
     wheel.has_previous = true;
     wheel.position_ticks += protocol::tickDelta(feedback.ticks, wheel.ticks);
   }
@@ -181,12 +181,12 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline, con
   wheel.current = feedback.current;
   wheel.status = feedback.status;
   wheel.counter = feedback.counter;
-  wheel.stamp_ns = stamp_ns;
+  wheel.stamp_real_ns = stamp_real_ns;
   ++wheel.sequence;
 }
 
 void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                                  int64_t stamp_ns) {
+                                  int64_t stamp_real_ns) {
   protocol::Heartbeat heartbeat;
   if (protocol::decodeHeartbeat(frame, wheel.node_id, heartbeat) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -196,14 +196,14 @@ void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, co
   ++wheel.heartbeat_frames;
   wheel.has_heartbeat = true;
   wheel.heartbeat = heartbeat;
-  wheel.heartbeat_stamp_ns = stamp_ns;
+  wheel.heartbeat_stamp_real_ns = stamp_real_ns;
   // A controller that (re)boots restarts its encoder count.
   if (heartbeat.state == protocol::ControllerState::boot) rebaseline = true;
 }
 
 CommandSendResult MotorDriver::sendVoltages(double e_right_V, double e_left_V, bool enable,
-                                            int64_t now_ns) {
-  status_.last_command_ns = now_ns;
+                                            int64_t now_real_ns) {
+  status_.last_command_real_ns = now_real_ns;
   CommandSendResult result;
   CanFrame right_frame, left_frame;
   protocol::VoltageCommand command;

@@ -331,7 +331,7 @@ LinkState SocketCan::checkLink() {
   return link;
 }
 
-ReceiveResult SocketCan::receive(CanFrame& frame, int64_t& stamp_ns) {
+ReceiveResult SocketCan::receive(CanFrame& frame, int64_t& stamp_real_ns) {
   if (fd_ < 0) return ReceiveResult::failed;
   can_frame raw{};
   iovec iov{&raw, sizeof raw};
@@ -377,7 +377,7 @@ ReceiveResult SocketCan::receive(CanFrame& frame, int64_t& stamp_ns) {
       frame.dlc = len;
       frame.data.fill(0);
       std::memcpy(frame.data.data(), raw.data, len);
-      stamp_ns = stamp;
+      stamp_real_ns = stamp;
       return ReceiveResult::error_frame;
     }
     if ((raw.can_id & (CAN_EFF_FLAG | CAN_RTR_FLAG)) != 0 || raw.len > 8) {
@@ -388,7 +388,7 @@ ReceiveResult SocketCan::receive(CanFrame& frame, int64_t& stamp_ns) {
     frame.dlc = len;
     frame.data.fill(0);
     std::memcpy(frame.data.data(), raw.data, len);
-    stamp_ns = stamp;
+    stamp_real_ns = stamp;
     ++status_.rx_frames;
     return ReceiveResult::frame;
   }
@@ -430,11 +430,11 @@ SendResult SocketCan::send(const CanFrame& frame) {
   }
 }
 
-void SocketCan::decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_ns) {
+void SocketCan::decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_real_ns) {
   ++status_.error_frames;
   status_.last_error_class = error_class;
   status_.error_classes_seen |= error_class;
-  status_.last_error_frame_ns = stamp_ns;
+  status_.last_error_frame_real_ns = stamp_real_ns;
   if ((error_class & can_error::kCounters) != 0) {
     status_.tx_error_counter = data[6];
     status_.rx_error_counter = data[7];

@@ -1,36 +1,36 @@
-// base_controller: cmd_vel → limited V_ref → W_ref = ᵂT_V·V_ref and voltages
-// E = E_ff + PI(W_ref − W_meas) → command frames, in ONE thread that owns the CAN socket
-// (MotorDriver): poll on the socket with the control period as deadline; every period it
-// takes the latest feedback, steps the limiter and the controller and sends the frames.
-// ROS carries only what enters and leaves the loop: cmd_vel in (its callbacks run in this
-// thread between periods); wheel_states (for the odometry node), controller_state (setpoints
-// and the voltages sent),
-// cmd_vel_out and diagnostics out. cmd_vel age is measured on the monotonic clock at receipt.
+// base_controller: configuration, the socket loop and ROS I/O around BaseControlLoop (the
+// policy: timeout, NaN, standstill, the reaction to a lost controller, the limiter and the PI;
+// base_control_loop.h). ONE thread owns the CAN socket (MotorDriver): it polls the socket with
+// the control period as deadline, feeds every new pair of encoder samples to the measurement
+// (MeasuredWheelSpeeds) and wheel_states, and once per period runs the cmd_vel callbacks,
+// steps the loop and sends the two command frames it returns. ROS carries only what enters
+// and leaves the loop: cmd_vel in; wheel_states, controller_state, cmd_vel_out and diagnostics
+// out. Clocks: the cmd_vel age and the schedule on the monotonic clock (*_mono_ns), the
+// driver's stamps and ages on the realtime clock of the kernel receive stamps (*_real_ns).
 #include <diagnostic_updater/diagnostic_updater.h>
-#include <diff_drive_can/WheelStates.h>
 #include <diff_drive_can/ControllerState.h>
+#include <diff_drive_can/WheelStates.h>
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <poll.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
-#include <cmath>
+#include <algorithm>
 #include <ctime>
 
+#include "diff_drive_can/base_control_loop.h"
 #include "diff_drive_can/drive_geometry_config.h"
+#include "diff_drive_can/measured_wheel_speeds.h"
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
-#include "diff_drive_can/odometry.h"
-#include "diff_drive_can/speed_limiter.h"
-#include "diff_drive_can/wheel_speed_controller.h"
 #include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 
 namespace {
 
-bool readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
+void readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
                     SpeedLimiterParameters& p) {
   const ros::NodeHandle n(pnh, axis);
   p.has_velocity_limits = readParam(n, "has_velocity_limits", p.has_velocity_limits);
@@ -42,15 +42,146 @@ bool readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
   p.has_jerk_limits = readParam(n, "has_jerk_limits", p.has_jerk_limits);
   p.max_jerk = readParam(n, "max_jerk", p.max_jerk);
   p.min_jerk = readParam(n, "min_jerk", -p.max_jerk);
-  return true;
 }
 
-/// What the loop knows about the latest cmd_vel.
+/// ~cmd_vel_timeout, ~standstill_speed, ~linear/x/*, ~angular/z/*, ~wheel_speed_controller/*,
+/// each logged; false (one FATAL per key, named with the node's namespace) when invalid.
+bool loadLoopParameters(const ros::NodeHandle& pnh, BaseControlLoopParameters& p) {
+  p.cmd_vel_timeout = readParam(pnh, "cmd_vel_timeout", p.cmd_vel_timeout);
+  p.standstill_speed = readParam(pnh, "standstill_speed", p.standstill_speed);
+  readAxisLimits(pnh, "linear/x", p.limits.linear);
+  readAxisLimits(pnh, "angular/z", p.limits.angular);
+  p.limits.preserve_turning_radius = readParam(pnh, "preserve_turning_radius", false);
+  p.controller.kp = readParam(pnh, "wheel_speed_controller/kp", p.controller.kp);
+  p.controller.ki = readParam(pnh, "wheel_speed_controller/ki", p.controller.ki);
+  p.controller.open_loop = readParam(pnh, "wheel_speed_controller/open_loop", false);
+  const std::vector<std::string> errors = p.validate();
+  for (const std::string& e : errors) {
+    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
+  }
+  if (errors.empty() && p.cmd_vel_timeout == 0.0) {
+    ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
+  }
+  return errors.empty();
+}
+
+/// The latest cmd_vel as received (the loop decides what a NaN or a stale one means).
 struct CommandInput {
-  Eigen::Vector2d V_target = Eigen::Vector2d::Zero();
-  int64_t received_ns = 0;  ///< monotonic; 0: never
-  uint64_t rejected = 0;    ///< NaN/Inf commands
+  Eigen::Vector2d V_target = Eigen::Vector2d::Zero();  ///< [m/s, rad/s]
+  int64_t received_mono_ns = 0;                        ///< 0: never
+  uint64_t rejected = 0;                               ///< NaN/Inf messages
 };
+
+/// What the node itself counts (scheduling and sending), for diagnostics.
+struct NodeCounters {
+  uint64_t overruns = 0, send_failures = 0;
+};
+
+/// Measurement side: new sample pairs → wheel_states and MeasuredWheelSpeeds.
+struct FeedbackInput {
+  TicksPerRadian tpr;
+  MeasuredWheelSpeeds measured;
+  WheelStatesAssembler assembler;
+  WheelStates states;
+  /// True when a new wheel_states message is in `states` (and went into `measured`).
+  bool update(const MotorDriver& driver, int64_t now_real_ns) {
+    if (!assembler.update(driver, tpr, now_real_ns, states)) return false;
+    const WheelChannelState r = driver.right(), l = driver.left();
+    const Eigen::Vector2d phi(r.position_ticks / tpr.right, l.position_ticks / tpr.left);
+    measured.addSample(phi, std::max(r.stamp_real_ns, l.stamp_real_ns), r.baseline || l.baseline);
+    return true;
+  }
+};
+
+void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
+                    const BaseControlLoop& loop, const BaseControlOutput& last,
+                    const CommandInput& cmd, const NodeCounters& counters) {
+  using diagnostic_msgs::DiagnosticStatus;
+  d.add("CAN link", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
+    const MotorDriverStatus st = driver.status();
+    s.summary(st.can.sendable() ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
+              toString(st.can.state));
+    s.add("message", st.can.message);
+    s.add("tx frames", st.can.tx_frames);
+    s.add("tx queue full (dropped)", st.can.tx_queue_full);
+    s.add("error frames", st.can.error_frames);
+    s.add("bus-off count", st.can.bus_off_count);
+    s.add("unknown frames", st.unknown_frames);
+    s.add("send failures", counters.send_failures);
+  });
+  d.add("Motor controllers", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
+    const int64_t now_real_ns = realtimeNs();
+    const WheelChannelState r = driver.right(), l = driver.left();
+    const bool online = r.online(now_real_ns) && l.online(now_real_ns);
+    s.summary(online ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
+              online ? "both online" : "controller offline: commands sent with Enable = 0 (coast)");
+    for (const WheelChannelState* w : {&r, &l}) {
+      const std::string p = w == &r ? "right " : "left ";
+      s.add(p + "online", w->online(now_real_ns));
+      s.add(p + "heartbeat age [s]",
+            w->has_heartbeat ? 1e-9 * (now_real_ns - w->heartbeat_stamp_real_ns) : -1.0);
+      s.add(p + "lost feedback frames", w->lost_feedback_frames);
+      s.add(p + "status bits", static_cast<int>(w->status));
+    }
+  });
+  d.add("Control loop", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
+    s.summary(DiagnosticStatus::OK, last.timed_out ? "cmd_vel timed out" : "running");
+    s.add("state", toString(last.state));
+    s.add("periods", loop.status().steps);
+    s.add("overruns", counters.overruns);
+    s.add("offline events", loop.status().offline_events);
+    s.add("rejected cmd_vel", cmd.rejected);
+    s.add("saturated right", last.saturated[0]);
+    s.add("saturated left", last.saturated[1]);
+  });
+}
+
+ControllerState toControllerStateMsg(const BaseControlOutput& out, int64_t stamp_real_ns) {
+  ControllerState cs;
+  cs.header.stamp.fromNSec(static_cast<uint64_t>(stamp_real_ns));
+  cs.linear_ref = out.V_ref(0);
+  cs.angular_ref = out.V_ref(1);
+  cs.right_speed_ref = out.controller.W_ref(0);
+  cs.left_speed_ref = out.controller.W_ref(1);
+  cs.right_speed = out.W_meas(0);
+  cs.left_speed = out.W_meas(1);
+  cs.right_feedforward = out.controller.E_ff(0);
+  cs.left_feedforward = out.controller.E_ff(1);
+  cs.right_voltage = out.E(0);
+  cs.left_voltage = out.E(1);
+  cs.enable = out.enable;
+  cs.right_saturated = out.saturated[0];
+  cs.left_saturated = out.saturated[1];
+  cs.cmd_vel_timed_out = out.timed_out;
+  return cs;
+}
+
+void logEvents(const BaseControlOutput& out, const MotorDriver& driver, int64_t now_real_ns,
+               double cmd_vel_timeout) {
+  if (out.events.came_online) ROS_INFO("base_controller: both motor controllers online");
+  if (out.events.went_offline) {
+    ROS_ERROR(
+        "base_controller: motor controller offline (right %s, left %s): 0 V with Enable "
+        "= 0 to both, the wheels coast",
+        driver.right().online(now_real_ns) ? "online" : "OFFLINE",
+        driver.left().online(now_real_ns) ? "online" : "OFFLINE");
+  }
+  if (out.events.timed_out) {
+    ROS_WARN("base_controller: no cmd_vel for %.3f s: stopping", cmd_vel_timeout);
+  }
+}
+
+/// Sleeps until a frame is readable on fd (−1: none) or deadline_mono_ns has passed.
+void waitForFrameOrDeadline(int fd, int64_t deadline_mono_ns) {
+  const int64_t wait_ns = deadline_mono_ns - monotonicNs();
+  pollfd pfd{fd, POLLIN, 0};
+  if (fd >= 0) {
+    poll(&pfd, 1, wait_ns > 0 ? static_cast<int>((wait_ns + 999999) / 1000000) : 0);
+  } else if (wait_ns > 0) {
+    const timespec ts{wait_ns / 1000000000, wait_ns % 1000000000};
+    nanosleep(&ts, nullptr);
+  }
+}
 
 }  // namespace
 
@@ -62,50 +193,27 @@ int main(int argc, char** argv) {
   RobotParameters robot;
   MotorDriverConfig link;
   DriveGeometry drive;
-  double counts_per_rev = 0;
+  BaseControlLoopParameters loop_params;
+  double counts_per_rev = 0, control_rate = 0, window = 0;
   bool ok = loadRobotModel(nh, robot);
   ok = loadCanLink(nh, link, counts_per_rev) && ok;
   ok = loadDriveGeometry(nh, drive) && ok;
-  double control_rate = 0, cmd_vel_timeout = 0, window = 0, standstill_speed = 0;
   ok = readPositive(pnh, "control_rate", 100.0, control_rate) && ok;
-  ok = readPositive(pnh, "cmd_vel_timeout", 0.5, cmd_vel_timeout, true) && ok;
   ok = readPositive(pnh, "measured_velocity_window", 0.02, window) && ok;
-  ok = readPositive(pnh, "standstill_speed", 0.05, standstill_speed) && ok;
   const bool publish_cmd = readParam(pnh, "publish_cmd", false);
-  TwistLimiterParameters limits;
-  readAxisLimits(pnh, "linear/x", limits.linear);
-  readAxisLimits(pnh, "angular/z", limits.angular);
-  limits.preserve_turning_radius = readParam(pnh, "preserve_turning_radius", false);
-  WheelSpeedControllerParameters pi;
-  pi.kp = readParam(pnh, "wheel_speed_controller/kp", pi.kp);
-  pi.ki = readParam(pnh, "wheel_speed_controller/ki", pi.ki);
-  pi.open_loop = readParam(pnh, "wheel_speed_controller/open_loop", pi.open_loop);
-  for (const std::string& e : limits.validate()) {
-    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
-    ok = false;
-  }
-  for (const std::string& e : pi.validate()) {
-    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
-    ok = false;
-  }
+  ok = loadLoopParameters(pnh, loop_params) && ok;
   if (robot.supply_voltage > protocol::kMaxCommandVoltage) {
     ROS_FATAL("robot_model/supply_voltage = %g V: the CAN protocol carries at most %g V",
               robot.supply_voltage, protocol::kMaxCommandVoltage);
     ok = false;
   }
   if (!ok) return 1;
-  if (cmd_vel_timeout == 0.0) ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
-  // The controller's model uses the drive geometry (URDF, calibrated); the rest of the
-  // robot model (mass, motors) comes from robot_model.
+  // The loop's model: the drive geometry (URDF, calibrated), robot_model's masses and motors.
   RobotParameters control_model = robot;
   control_model.geometry = drive.geometry;
-
-  OdometryParameters measured_params;
-  measured_params.geometry = drive.geometry;
-  measured_params.velocity_window = window;
-  Odometry measured(measured_params);  // W_meas over `window`, from kernel-stamped samples
-  TwistLimiter limiter(limits);
-  WheelSpeedController controller(control_model, pi);
+  BaseControlLoop loop(control_model, loop_params);
+  FeedbackInput feedback{
+      TicksPerRadian(robot, counts_per_rev), MeasuredWheelSpeeds(drive.geometry, window), {}, {}};
   MotorDriver driver(link);
   if (!driver.open()) {
     for (const auto& e : driver.configErrors()) ROS_FATAL("base_controller: %s", e.c_str());
@@ -117,200 +225,75 @@ int main(int argc, char** argv) {
   // ---- ROS in and out ----
   CommandInput cmd;
   ros::Subscriber cmd_sub = nh.subscribe<geometry_msgs::Twist>(
-      "cmd_vel", 10, [&](const geometry_msgs::Twist::ConstPtr& m) {
-        if (!std::isfinite(m->linear.x) || !std::isfinite(m->angular.z)) {
-          ++cmd.rejected;
-          ROS_WARN_THROTTLE(1.0, "base_controller: cmd_vel (%g, %g) is not finite: stopping",
-                            m->linear.x, m->angular.z);
-          cmd.V_target.setZero();
-        } else {
-          cmd.V_target = Eigen::Vector2d(m->linear.x, m->angular.z);
-        }
-        cmd.received_ns = monotonicNs();
+      "cmd_vel", 10,
+      [&](const geometry_msgs::Twist::ConstPtr& m) {
+        cmd.V_target = Eigen::Vector2d(m->linear.x, m->angular.z);
+        cmd.received_mono_ns = monotonicNs();
+        if (cmd.V_target.allFinite()) return;
+        ++cmd.rejected;
+        ROS_WARN_THROTTLE(1.0, "base_controller: cmd_vel (%g, %g) is not finite: stopping",
+                          m->linear.x, m->angular.z);
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ros::Publisher states_pub = nh.advertise<WheelStates>("wheel_states", 50);
   ros::Publisher state_pub = nh.advertise<ControllerState>("controller_state", 10);
   ros::Publisher cmd_out_pub;
   if (publish_cmd) cmd_out_pub = nh.advertise<geometry_msgs::TwistStamped>("cmd_vel_out", 10);
-
-  // ---- loop state and diagnostics ----
-  const TicksPerRadian tpr(robot, counts_per_rev);
-  WheelStatesAssembler assembler;
-  WheelStates states;
-  WheelSpeedControllerOutput out;
-  Eigen::Vector2d W_meas = Eigen::Vector2d::Zero();
-  int64_t last_position[2] = {0, 0};
-  bool was_online = false, timed_out = true;
-  uint64_t overruns = 0, periods = 0, send_failures = 0;
-
+  NodeCounters counters;
+  BaseControlOutput out;
   diagnostic_updater::Updater diagnostics(nh, pnh);
   diagnostics.setHardwareID("diff_drive_can " + link.interface);
-  diagnostics.add("CAN link", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
-    const MotorDriverStatus st = driver.status();
-    s.summary(st.can.sendable() ? diagnostic_msgs::DiagnosticStatus::OK
-                                : diagnostic_msgs::DiagnosticStatus::ERROR,
-              toString(st.can.state));
-    s.add("message", st.can.message);
-    s.add("tx frames", st.can.tx_frames);
-    s.add("tx queue full (dropped)", st.can.tx_queue_full);
-    s.add("error frames", st.can.error_frames);
-    s.add("bus-off count", st.can.bus_off_count);
-    s.add("unknown frames", st.unknown_frames);
-    s.add("send failures", send_failures);
-  });
-  diagnostics.add("Motor controllers", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
-    const int64_t now = realtimeNs();
-    const WheelChannelState r = driver.right(), l = driver.left();
-    const bool online = r.online(now) && l.online(now);
-    s.summary(online ? diagnostic_msgs::DiagnosticStatus::OK : diagnostic_msgs::DiagnosticStatus::ERROR,
-              online ? "both online" : "controller offline");
-    for (const WheelChannelState* w : {&r, &l}) {
-      const std::string p = w == &r ? "right " : "left ";
-      s.add(p + "online", w->online(now));
-      s.add(p + "heartbeat age [s]", w->has_heartbeat ? 1e-9 * (now - w->heartbeat_stamp_ns) : -1.0);
-      s.add(p + "lost feedback frames", w->lost_feedback_frames);
-      s.add(p + "status bits", static_cast<int>(w->status));
-    }
-  });
-  diagnostics.add("Control loop", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
-    s.summary(diagnostic_msgs::DiagnosticStatus::OK, timed_out ? "cmd_vel timed out" : "running");
-    s.add("periods", periods);
-    s.add("overruns", overruns);
-    s.add("rejected cmd_vel", cmd.rejected);
-    s.add("saturated right", out.saturated[0]);
-    s.add("saturated left", out.saturated[1]);
-  });
+  addDiagnostics(diagnostics, driver, loop, out, cmd, counters);
 
+  // ---- the socket loop ----
   const double dt = 1.0 / control_rate;
   const int64_t period_ns = static_cast<int64_t>(1e9 * dt);
-  const int64_t timeout_ns = static_cast<int64_t>(1e9 * cmd_vel_timeout);
-  int64_t next_period = monotonicNs() + period_ns;
-  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
+  int64_t next_period_mono_ns = monotonicNs() + period_ns;
   ROS_INFO("base_controller: running at %.1f Hz on %s", control_rate, link.interface.c_str());
-
   while (ros::ok()) {
-    // Wait for a frame or the next period, whichever comes first.
-    const int64_t wait_ns = next_period - monotonicNs();
-    pollfd pfd{driver.fd(), POLLIN, 0};
-    const int wait_ms = wait_ns > 0 ? static_cast<int>((wait_ns + 999999) / 1000000) : 0;
-    if (pfd.fd >= 0) {
-      poll(&pfd, 1, wait_ms);
-    } else if (wait_ns > 0) {
-      const timespec ts{wait_ns / 1000000000, wait_ns % 1000000000};
-      nanosleep(&ts, nullptr);
+    waitForFrameOrDeadline(driver.fd(), next_period_mono_ns);
+    const int64_t now_real_ns = realtimeNs();
+    driver.processIncoming(now_real_ns);
+    if (feedback.update(driver, now_real_ns)) states_pub.publish(feedback.states);
+    const int64_t now_mono_ns = monotonicNs();
+    if (now_mono_ns < next_period_mono_ns) continue;
+    next_period_mono_ns += period_ns;
+    if (next_period_mono_ns <= now_mono_ns) {  // a whole period late: no burst, restart
+      ++counters.overruns;
+      next_period_mono_ns = now_mono_ns + period_ns;
     }
-    const int64_t now_rt = realtimeNs();
-    driver.processIncoming(now_rt);
-    if (assembler.update(driver, tpr, now_rt, states)) {
-      states_pub.publish(states);
-      // Measured twist from the kernel-stamped encoder samples (baseline on restarts).
-      const WheelChannelState r = driver.right(), l = driver.left();
-      const int64_t stamp = std::max(r.stamp_ns, l.stamp_ns);
-      if (r.baseline || l.baseline || !measured.hasBaseline()) {
-        measured.setBaseline(stamp);
-      } else {
-        measured.update((r.position_ticks - last_position[0]) / tpr.right,
-                        (l.position_ticks - last_position[1]) / tpr.left, stamp);
-      }
-      last_position[0] = r.position_ticks;
-      last_position[1] = l.position_ticks;
-      // The window mean lags the samples by twistDelay() (≈ window/2); on a ramp that lag
-      // would read as a tracking error the integrator winds up on, and the robot would then
-      // overshoot the acceleration limit. Predict the measurement to now with the limited
-      // reference's acceleration (the acceleration the robot is following).
-      const Eigen::Vector2d V_meas(measured.linear(), measured.angular());
-      W_meas = wheelFromBody(drive.geometry, V_meas + limiter.acceleration() * measured.twistDelay());
-    }
-
-    const int64_t now = monotonicNs();
-    if (now < next_period) continue;
-    next_period += period_ns;
-    if (next_period <= now) {  // a whole period late: do not burst, restart the schedule
-      ++overruns;
-      next_period = now + period_ns;
-    }
-    ++periods;
-    queue->callAvailable(ros::WallDuration(0));  // cmd_vel callbacks, in this thread
-
-    // ---- one control period ----
+    ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));  // cmd_vel, this thread
     if (!driver.status().can.sendable() && driver.checkLink() == LinkState::up) {
       ROS_WARN("base_controller: CAN link up again, reopening the socket (queued frames dropped)");
       driver.recover();
     }
-    const bool online = driver.online(now_rt);
-    if (online != was_online) {
-      if (online) {
-        ROS_INFO("base_controller: both motor controllers online");
-      } else {
-        ROS_ERROR("base_controller: motor controller offline (right %s, left %s): commands "
-                  "disabled, the controllers' watchdog brakes",
-                  driver.right().online(now_rt) ? "online" : "OFFLINE",
-                  driver.left().online(now_rt) ? "online" : "OFFLINE");
-      }
-      was_online = online;
-    }
-    const bool fresh = cmd.received_ns != 0 && (timeout_ns == 0 || now - cmd.received_ns <= timeout_ns);
-    if (!fresh && !timed_out && cmd.received_ns != 0) {
-      ROS_WARN("base_controller: no cmd_vel for %.3f s: stopping", cmd_vel_timeout);
-    }
-    timed_out = !fresh;
-    const Eigen::Vector2d V_target = fresh ? cmd.V_target : Eigen::Vector2d::Zero();
 
-    Eigen::Vector2d E = Eigen::Vector2d::Zero();
-    bool enable = false;
-    if (!online) {
-      // No feedback to close the loop on: send disabled commands (0 V; the controllers'
-      // watchdog brakes on silence) and restart from rest when it returns.
-      limiter.reset(Eigen::Vector2d::Zero());
-      controller.reset();
-      out = WheelSpeedControllerOutput();
-    } else {
-      const Eigen::Vector2d V_ref = limiter.limit(V_target, dt);
-      const bool standstill = V_target.isZero() && V_ref.isZero() &&
-                              W_meas.cwiseAbs().maxCoeff() < standstill_speed;
-      if (standstill) {
-        // Commanded to rest and at rest (timed out or a zero command): every setpoint and
-        // integrator at zero and 0 V, so a residual integrator cannot make the robot creep
-        // below the encoders' speed resolution.
-        controller.reset();
-        out = WheelSpeedControllerOutput();
-      } else {
-        out = controller.update(V_ref, limiter.acceleration(), W_meas, dt);
-        E = out.E;
-      }
-      enable = true;
-      if (publish_cmd) {
-        geometry_msgs::TwistStamped c;
-        c.header.stamp = ros::Time::now();
-        c.twist.linear.x = V_ref(0);
-        c.twist.angular.z = V_ref(1);
-        cmd_out_pub.publish(c);
-      }
-    }
-    const CommandSendResult sent = driver.sendVoltages(E(0), E(1), enable, now_rt);
+    BaseControlInput in;
+    in.V_target = cmd.V_target;
+    in.has_command = cmd.received_mono_ns != 0;
+    in.command_age = 1e-9 * static_cast<double>(now_mono_ns - cmd.received_mono_ns);
+    in.controllers_online = {
+        {driver.right().online(now_real_ns), driver.left().online(now_real_ns)}};
+    in.W_meas = feedback.measured.speeds();
+    in.W_meas_lag = feedback.measured.lag();
+    in.dt = dt;
+    out = loop.step(in);
+    logEvents(out, driver, now_real_ns, loop_params.cmd_vel_timeout);
+
+    const CommandSendResult sent = driver.sendVoltages(out.E(0), out.E(1), out.enable, now_real_ns);
     if (!sent.ok()) {
-      ++send_failures;
+      ++counters.send_failures;
       ROS_WARN_THROTTLE(1.0, "base_controller: command frames not sent (%s / %s): %s",
                         toString(sent.right), toString(sent.left), driver.status().can.message);
     }
-    ControllerState cs;
-    cs.header.stamp.fromNSec(static_cast<uint64_t>(now_rt));
-    cs.linear_ref = limiter.velocity()(0);
-    cs.angular_ref = limiter.velocity()(1);
-    cs.right_speed_ref = out.W_ref(0);
-    cs.left_speed_ref = out.W_ref(1);
-    cs.right_speed = W_meas(0);
-    cs.left_speed = W_meas(1);
-    cs.right_feedforward = out.E_ff(0);
-    cs.left_feedforward = out.E_ff(1);
-    cs.right_voltage = E(0);
-    cs.left_voltage = E(1);
-    cs.enable = enable;
-    cs.right_saturated = out.saturated[0];
-    cs.left_saturated = out.saturated[1];
-    cs.cmd_vel_timed_out = timed_out;
-    state_pub.publish(cs);
+    state_pub.publish(toControllerStateMsg(out, now_real_ns));
+    if (publish_cmd && out.state != BaseControlState::offline) {
+      geometry_msgs::TwistStamped c;
+      c.header.stamp = ros::Time::now();
+      c.twist.linear.x = out.V_ref(0);
+      c.twist.angular.z = out.V_ref(1);
+      cmd_out_pub.publish(c);
+    }
     diagnostics.update();
   }
   driver.sendVoltages(0.0, 0.0, false, realtimeNs());

@@ -1,10 +1,10 @@
 // odometry: wheel_states → Odometry (exact arc of q' = ᑫT_V·V over each encoder sample) →
-// nav_msgs/Odometry on `odom`, tf odom→base_footprint (the URDF's root; switchable) and sensor_msgs/JointState of
-// the two wheel joints (and a trail of poses on `odom_path` for rviz). Everything is stamped with the encoder sample's kernel receive time,
-// never this node's clock; a tf is never sent twice with one stamp. The first sample after
-// start, or after a controller returns, only sets the baseline. `reset_odometry`
-// (std_srvs/Empty) sets the pose to zero at the next sample, inside the callback thread that
-// integrates (single-threaded spinner).
+// nav_msgs/Odometry on `odom`, tf odom→base_footprint (the URDF's root; switchable) and
+// sensor_msgs/JointState of the two wheel joints (and a trail of poses on `odom_path` for rviz).
+// Everything is stamped with the encoder sample's kernel receive time, never this node's clock; a
+// tf is never sent twice with one stamp. The first sample after start, or after a controller
+// returns, only sets the baseline. `reset_odometry` (std_srvs/Empty) sets the pose to zero at the
+// next sample, inside the callback thread that integrates (single-threaded spinner).
 #include <diff_drive_can/WheelStates.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
@@ -19,6 +19,7 @@
 #include "diff_drive_can/drive_geometry_config.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/odometry.h"
+#include "diff_drive_can/wheel_angle_feed.h"
 #include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
@@ -48,6 +49,64 @@ bool readDiagonal(const ros::NodeHandle& pnh, const std::string& name, std::vect
   return true;
 }
 
+/// nav_msgs/Odometry of the current pose and twist. Covariance 6×6 row-major
+/// [x y z roll pitch yaw]: the propagated x, y, yaw (with cross terms) and v, ω; 1e6 for what
+/// wheel odometry does not observe; 1e-9 for the lateral speed (zero by the sliding
+/// constraint). A fixed diagonal given (6 entries) replaces the whole matrix.
+nav_msgs::Odometry toOdometryMsg(const Odometry& odometry, const ros::Time& stamp,
+                                 const std::string& odom_frame, const std::string& base_frame,
+                                 const std::vector<double>& pose_cov,
+                                 const std::vector<double>& twist_cov) {
+  const double th = odometry.heading();
+  nav_msgs::Odometry odom;
+  odom.header.stamp = stamp;
+  odom.header.frame_id = odom_frame;
+  odom.child_frame_id = base_frame;
+  odom.pose.pose.position.x = odometry.x();
+  odom.pose.pose.position.y = odometry.y();
+  odom.pose.pose.orientation.z = std::sin(th / 2);
+  odom.pose.pose.orientation.w = std::cos(th / 2);
+  odom.twist.twist.linear.x = odometry.linear();
+  odom.twist.twist.angular.z = odometry.angular();
+  const Eigen::Matrix3d P = odometry.poseCovariance();
+  const Eigen::Matrix2d Q = odometry.twistCovariance();
+  const int pose_idx[3] = {0, 1, 5};
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) odom.pose.covariance[6 * pose_idx[i] + pose_idx[j]] = P(i, j);
+  }
+  const int twist_idx[2] = {0, 5};
+  for (int i = 0; i < 2; ++i) {
+    for (int j = 0; j < 2; ++j) odom.twist.covariance[6 * twist_idx[i] + twist_idx[j]] = Q(i, j);
+  }
+  for (int i : {2, 3, 4}) {
+    odom.pose.covariance[7 * i] = 1e6;  // unobserved by wheel odometry
+    odom.twist.covariance[7 * i] = 1e6;
+  }
+  odom.twist.covariance[7 * 1] = 1e-9;  // lateral speed is zero by the sliding constraint
+  if (!pose_cov.empty()) {
+    odom.pose.covariance.fill(0.0);
+    for (int i = 0; i < 6; ++i) odom.pose.covariance[7 * i] = pose_cov[i];
+  }
+  if (!twist_cov.empty()) {
+    odom.twist.covariance.fill(0.0);
+    for (int i = 0; i < 6; ++i) odom.twist.covariance[7 * i] = twist_cov[i];
+  }
+  return odom;
+}
+
+/// The wheel joints in their own sign: ω_seed = joint_to_seed·q̇_joint and joint_to_seed = ±1
+/// is its own inverse.
+sensor_msgs::JointState toJointStateMsg(const WheelStates& m, const DriveGeometry& drive) {
+  sensor_msgs::JointState joints;
+  joints.header.stamp = m.header.stamp;
+  joints.name = {drive.right_joint, drive.left_joint};
+  joints.position = {drive.right_joint_to_seed * m.right.position,
+                     drive.left_joint_to_seed * m.left.position};
+  joints.velocity = {drive.right_joint_to_seed * m.right.velocity,
+                     drive.left_joint_to_seed * m.left.velocity};
+  return joints;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -64,7 +123,8 @@ int main(int argc, char** argv) {
   params.geometry = drive.geometry;
   ok = readPositive(pnh, "velocity_window", params.velocity_window, params.velocity_window) && ok;
   ok = readPositive(pnh, "slip_variance_rate", 1e-5, params.slip_variance_rate, true) && ok;
-  const std::string odom_frame = stripLeadingSlash(readParam<std::string>(pnh, "odom_frame_id", "odom"));
+  const std::string odom_frame =
+      stripLeadingSlash(readParam<std::string>(pnh, "odom_frame_id", "odom"));
   const std::string base_frame =
       stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", "base_footprint"));
   const bool enable_tf = readParam(pnh, "enable_odom_tf", true);
@@ -90,8 +150,8 @@ int main(int argc, char** argv) {
            params.velocity_window, params.velocity_window / 2);
 
   Odometry odometry(params);
+  WheelAngleFeed feed;
   bool reset_requested = false;
-  double last_right = 0, last_left = 0;
   ros::Time last_tf_stamp;
 
   ros::Publisher odom_pub = nh.advertise<nav_msgs::Odometry>("odom", 50);
@@ -101,81 +161,43 @@ int main(int argc, char** argv) {
   path.header.frame_id = odom_frame;
   if (path_period > 0) path_pub = nh.advertise<nav_msgs::Path>("odom_path", 1, true);
   tf2_ros::TransformBroadcaster tf_broadcaster;
-  ros::ServiceServer reset_srv = nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
-      "reset_odometry", [&](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
-        reset_requested = true;
-        return true;
-      });
+  ros::ServiceServer reset_srv =
+      nh.advertiseService<std_srvs::Empty::Request, std_srvs::Empty::Response>(
+          "reset_odometry", [&](std_srvs::Empty::Request&, std_srvs::Empty::Response&) {
+            reset_requested = true;
+            return true;
+          });
 
   ros::Subscriber sub = nh.subscribe<WheelStates>(
       "wheel_states", 100,
       [&](const WheelStates::ConstPtr& m) {
-        const int64_t stamp = static_cast<int64_t>(m->header.stamp.toNSec());
-        if (m->right.baseline || m->left.baseline || !odometry.hasBaseline()) {
-          odometry.setBaseline(stamp);
-        } else {
-          const OdometryStatus st =
-              odometry.update(m->right.position - last_right, m->left.position - last_left, stamp);
-          if (st == OdometryStatus::kNonFiniteInput) {
-            ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
-            return;
-          }
+        const int64_t stamp_ns = static_cast<int64_t>(m->header.stamp.toNSec());
+        const Eigen::Vector2d phi(m->right.position, m->left.position);
+        if (feed.add(odometry, phi, stamp_ns, m->right.baseline || m->left.baseline) ==
+            OdometryStatus::kNonFiniteInput) {
+          ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
+          return;
         }
-        last_right = m->right.position;
-        last_left = m->left.position;
         if (reset_requested) {
           odometry.resetPose(0.0, 0.0, 0.0);
           reset_requested = false;
           ROS_INFO("odometry: pose reset");
         }
-
-        const double th = odometry.heading();
-        nav_msgs::Odometry odom;
-        odom.header.stamp = m->header.stamp;
-        odom.header.frame_id = odom_frame;
-        odom.child_frame_id = base_frame;
-        odom.pose.pose.position.x = odometry.x();
-        odom.pose.pose.position.y = odometry.y();
-        odom.pose.pose.orientation.z = std::sin(th / 2);
-        odom.pose.pose.orientation.w = std::cos(th / 2);
-        odom.twist.twist.linear.x = odometry.linear();
-        odom.twist.twist.angular.z = odometry.angular();
-        // 6×6 row-major [x y z roll pitch yaw]; planar: z, roll, pitch are not estimated.
-        const Eigen::Matrix3d P = odometry.poseCovariance();
-        const Eigen::Matrix2d Q = odometry.twistCovariance();
-        const int pose_idx[3] = {0, 1, 5};
-        for (int i = 0; i < 3; ++i) {
-          for (int j = 0; j < 3; ++j) odom.pose.covariance[6 * pose_idx[i] + pose_idx[j]] = P(i, j);
-        }
-        const int twist_idx[2] = {0, 5};
-        for (int i = 0; i < 2; ++i) {
-          for (int j = 0; j < 2; ++j) odom.twist.covariance[6 * twist_idx[i] + twist_idx[j]] = Q(i, j);
-        }
-        for (int i : {2, 3, 4}) {
-          odom.pose.covariance[7 * i] = 1e6;   // unobserved by wheel odometry
-          odom.twist.covariance[7 * i] = 1e6;
-        }
-        odom.twist.covariance[7 * 1] = 1e-9;   // lateral speed is zero by the sliding constraint
-        if (!pose_cov.empty()) {
-          odom.pose.covariance.fill(0.0);
-          for (int i = 0; i < 6; ++i) odom.pose.covariance[7 * i] = pose_cov[i];
-        }
-        if (!twist_cov.empty()) {
-          odom.twist.covariance.fill(0.0);
-          for (int i = 0; i < 6; ++i) odom.twist.covariance[7 * i] = twist_cov[i];
-        }
+        const nav_msgs::Odometry odom =
+            toOdometryMsg(odometry, m->header.stamp, odom_frame, base_frame, pose_cov, twist_cov);
         odom_pub.publish(odom);
-        if (path_period > 0 && (path.poses.empty() ||
-                                (m->header.stamp - path.poses.back().header.stamp).toSec() >= path_period)) {
+        if (path_period > 0 &&
+            (path.poses.empty() ||
+             (m->header.stamp - path.poses.back().header.stamp).toSec() >= path_period)) {
           geometry_msgs::PoseStamped p;
           p.header = odom.header;
           p.pose = odom.pose.pose;
           path.poses.push_back(p);
-          if (static_cast<int>(path.poses.size()) > path_length) path.poses.erase(path.poses.begin());
+          if (static_cast<int>(path.poses.size()) > path_length)
+            path.poses.erase(path.poses.begin());
           path.header.stamp = odom.header.stamp;
           path_pub.publish(path);
         }
-
         if (enable_tf && m->header.stamp != last_tf_stamp) {
           last_tf_stamp = m->header.stamp;
           geometry_msgs::TransformStamped t;
@@ -186,16 +208,7 @@ int main(int argc, char** argv) {
           t.transform.rotation = odom.pose.pose.orientation;
           tf_broadcaster.sendTransform(t);
         }
-
-        sensor_msgs::JointState joints;
-        joints.header.stamp = m->header.stamp;
-        joints.name = {drive.right_joint, drive.left_joint};
-        // ω_seed = joint_to_seed·q̇_joint and joint_to_seed = ±1 is its own inverse.
-        joints.position = {drive.right_joint_to_seed * m->right.position,
-                           drive.left_joint_to_seed * m->left.position};
-        joints.velocity = {drive.right_joint_to_seed * m->right.velocity,
-                           drive.left_joint_to_seed * m->left.velocity};
-        joints_pub.publish(joints);
+        joints_pub.publish(toJointStateMsg(*m, drive));
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 

@@ -1,6 +1,7 @@
 // Rostest on vcan, the closed loop: cmd_vel → base_controller → vcan → motor_sim → vcan →
 // base_controller → wheel_states → odometry, against motor_sim's ground truth. One scenario per
-// test case, in the order they run (they share the robot, each starts from rest).
+// test case; each drive_*.test runs one of them (--gtest_filter) on its own simulation
+// (drive_sim.launch), starting from rest.
 #include <diff_drive_can/ControllerState.h>
 #include <geometry_msgs/Twist.h>
 #include <gtest/gtest.h>
@@ -9,15 +10,12 @@
 #include <std_srvs/Empty.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
-#include <algorithm>
 #include <limits>
 #include <mutex>
 #include <thread>
-
-#include <unistd.h>
 
 #include "rostest_helpers.h"
 
@@ -25,9 +23,9 @@ using diff_drive_can::test::waitFor;
 
 namespace {
 
-constexpr double kUmlTimeout = 60.0;   // [s] deadlines for conditions (UML is slow), not physics
-constexpr double kTwistTol = 0.02;     // relative, steady-state twist (issue: 2 %)
-constexpr double kSquarePosTol = 0.01; // [m] odometry vs ground truth after the 1 m square
+constexpr double kUmlTimeout = 60.0;    // [s] deadlines for conditions (UML is slow), not physics
+constexpr double kTwistTol = 0.02;      // relative, steady-state twist (issue: 2 %)
+constexpr double kSquarePosTol = 0.01;  // [m] odometry vs ground truth after the 1 m square
 constexpr double kSquareYawTol = 1.0 * M_PI / 180.0;  // [rad]
 
 struct Pose2 {
@@ -80,16 +78,22 @@ class DriveTest : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {}
   void SetUp() override {
-    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>("odom", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { odom_.set(*m); });
-    truth_sub_ = nh_.subscribe<nav_msgs::Odometry>("ground_truth", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { truth_.set(*m); });
+    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>(
+        "odom", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { odom_.set(*m); });
+    truth_sub_ = nh_.subscribe<nav_msgs::Odometry>(
+        "ground_truth", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { truth_.set(*m); });
     state_sub_ = nh_.subscribe<diff_drive_can::ControllerState>(
-        "controller_state", 100, [this](const diff_drive_can::ControllerState::ConstPtr& m) { state_.set(*m); });
+        "controller_state", 100,
+        [this](const diff_drive_can::ControllerState::ConstPtr& m) { state_.set(*m); });
     cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
     spinner_.start();
     startPublisher();
-    ASSERT_TRUE(waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kUmlTimeout))
-        << "odom " << odom_.n() << ", ground_truth " << truth_.n() << ", controller_state " << state_.n();
-    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout)) << "controllers never online";
+    ASSERT_TRUE(
+        waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kUmlTimeout))
+        << "odom " << odom_.n() << ", ground_truth " << truth_.n() << ", controller_state "
+        << state_.n();
+    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+        << "controllers never online";
     stopAndWait();
   }
   void TearDown() override {
@@ -120,10 +124,13 @@ class DriveTest : public ::testing::Test {
   }
   void stopAndWait() {
     command(0, 0);
-    ASSERT_TRUE(waitFor([&] {
-      const auto t = truth_.get().twist.twist;
-      return std::abs(t.linear.x) < 1e-3 && std::abs(t.angular.z) < 1e-3;
-    }, kUmlTimeout)) << "robot does not come to rest";
+    ASSERT_TRUE(waitFor(
+        [&] {
+          const auto t = truth_.get().twist.twist;
+          return std::abs(t.linear.x) < 1e-3 && std::abs(t.angular.z) < 1e-3;
+        },
+        kUmlTimeout))
+        << "robot does not come to rest";
   }
 
   ros::NodeHandle nh_;
@@ -137,15 +144,6 @@ class DriveTest : public ::testing::Test {
   std::atomic<bool> running_{false}, publishing_{false};
   std::atomic<double> v_{0.0}, w_{0.0};
 };
-
-/// `timeout 120 <devel>/lib/diff_drive_can/base_controller`: the node binary sits next to this one.
-std::string baseControllerPath() {
-  char self[4096] = {0};
-  const ssize_t n = readlink("/proc/self/exe", self, sizeof(self) - 1);
-  std::string dir = n > 0 ? std::string(self, n) : std::string();
-  dir = dir.substr(0, dir.rfind('/'));
-  return "timeout 120 " + dir + "/base_controller";
-}
 
 }  // namespace
 
@@ -173,10 +171,12 @@ TEST_F(DriveTest, WheelSetpointsAreT_WVTimesVForTheUrdfGeometry) {
   // v = 0.3 m/s, ω = 0.5 rad/s: ω_D = (v + ω·b/2)/r_D = (0.3 + 0.075)/0.05 = 7.5 rad/s,
   //                              ω_E = (v − ω·b/2)/r_E = (0.3 − 0.075)/0.05 = 4.5 rad/s.
   command(0.3, 0.5);
-  ASSERT_TRUE(waitFor([&] {
-    const auto s = state_.get();
-    return s.linear_ref == 0.3 && s.angular_ref == 0.5;
-  }, kUmlTimeout));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto s = state_.get();
+        return s.linear_ref == 0.3 && s.angular_ref == 0.5;
+      },
+      kUmlTimeout));
   const auto s = state_.get();
   EXPECT_NEAR(s.right_speed_ref, 7.5, 1e-9);
   EXPECT_NEAR(s.left_speed_ref, 4.5, 1e-9);
@@ -188,10 +188,14 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
   command(v, w);
   // Limited ramp: 0.4/0.8 = 0.5 s (linear), 0.8/3.0 s (angular); then 12 time constants
   // of the PI loop. Condition: the ground truth within the tolerance, then odometry too.
-  ASSERT_TRUE(waitFor([&] {
-    const auto t = truth_.get().twist.twist;
-    return std::abs(t.linear.x - v) < kTwistTol * v / 4 && std::abs(t.angular.z - w) < kTwistTol * std::abs(w) / 4;
-  }, kUmlTimeout)) << truth_.get().twist.twist.linear.x << " " << truth_.get().twist.twist.angular.z;
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto t = truth_.get().twist.twist;
+        return std::abs(t.linear.x - v) < kTwistTol * v / 4 &&
+               std::abs(t.angular.z - w) < kTwistTol * std::abs(w) / 4;
+      },
+      kUmlTimeout))
+      << truth_.get().twist.twist.linear.x << " " << truth_.get().twist.twist.angular.z;
   // Mean odometry twist over 1 s of encoder samples against the mean true twist.
   odom_.record(true);
   truth_.record(true);
@@ -266,20 +270,24 @@ TEST_F(DriveTest, NoCmdVelForTheTimeoutStopsTheRobot) {
   const ros::WallTime silent = ros::WallTime::now();
   ASSERT_TRUE(waitFor([&] { return state_.get().cmd_vel_timed_out; }, kUmlTimeout));
   EXPECT_GE((ros::WallTime::now() - silent).toSec(), timeout - 0.05);
-  ASSERT_TRUE(waitFor([&] { return std::abs(truth_.get().twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
+  ASSERT_TRUE(
+      waitFor([&] { return std::abs(truth_.get().twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
   // At standstill after the timeout the voltage is zero.
-  ASSERT_TRUE(waitFor([&] {
-    const auto s = state_.get();
-    return s.right_voltage == 0.0 && s.left_voltage == 0.0;
-  }, kUmlTimeout));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto s = state_.get();
+        return s.right_voltage == 0.0 && s.left_voltage == 0.0;
+      },
+      kUmlTimeout));
 }
 
 TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
-  tf_sub_ = nh_.subscribe<tf2_msgs::TFMessage>("/tf", 100, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
-    for (const auto& t : m->transforms) {
-      if (t.header.frame_id == "odom" && t.child_frame_id == "base_footprint") tf_.set(t);
-    }
-  });
+  tf_sub_ = nh_.subscribe<tf2_msgs::TFMessage>(
+      "/tf", 100, [this](const tf2_msgs::TFMessage::ConstPtr& m) {
+        for (const auto& t : m->transforms) {
+          if (t.header.frame_id == "odom" && t.child_frame_id == "base_footprint") tf_.set(t);
+        }
+      });
   command(0.2, 0.3);
   ASSERT_TRUE(waitFor([&] { return tf_.n() > 50; }, kUmlTimeout));
   // Every odom message has a tf with the same stamp and pose, never two tf with one stamp.
@@ -295,7 +303,8 @@ TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
   ASSERT_GE(odoms.size(), 10u);
   int inside = 0, matched = 0;
   for (const auto& t : tfs) {
-    if (t.header.stamp < odoms.front().header.stamp || t.header.stamp > odoms.back().header.stamp) continue;
+    if (t.header.stamp < odoms.front().header.stamp || t.header.stamp > odoms.back().header.stamp)
+      continue;
     ++inside;  // recorded while odom was recorded too: its odom message must be there
     for (const auto& o : odoms) {
       if (o.header.stamp == t.header.stamp) {
@@ -316,29 +325,34 @@ TEST_F(DriveTest, OneMetreSquareOdometryMatchesGroundTruth) {
   for (int side = 0; side < 4; ++side) {
     // Straight 1 m by odometry, slowing down near the end.
     const Pose2 start = poseOf(odom_.get());
-    ASSERT_TRUE(waitFor([&] {
-      const Pose2 p = relative(start, poseOf(odom_.get()));
-      const double left = 1.0 - p.x;
-      if (left <= 0.0005) return true;
-      command(std::clamp(1.5 * left, 0.02, 0.4), -2.0 * p.y - 1.0 * p.th);
-      return false;
-    }, kUmlTimeout));
+    ASSERT_TRUE(waitFor(
+        [&] {
+          const Pose2 p = relative(start, poseOf(odom_.get()));
+          const double left = 1.0 - p.x;
+          if (left <= 0.0005) return true;
+          command(std::clamp(1.5 * left, 0.02, 0.4), -2.0 * p.y - 1.0 * p.th);
+          return false;
+        },
+        kUmlTimeout));
     stopAndWait();
     const Pose2 corner = poseOf(odom_.get());
     const Pose2 truth_corner = relative(truth0, poseOf(truth_.get()));
     std::printf("square side %d: odometry (%.4f %.4f %.4f), ground truth (%.4f %.4f %.4f)\n", side,
                 relative(odom0, corner).x, relative(odom0, corner).y, relative(odom0, corner).th,
                 truth_corner.x, truth_corner.y, truth_corner.th);
-    ASSERT_TRUE(waitFor([&] {
-      const double left = M_PI / 2 - relative(corner, poseOf(odom_.get())).th;
-      if (left <= 0.001) return true;
-      command(0, std::clamp(2.0 * left, 0.05, 1.5));
-      return false;
-    }, kUmlTimeout));
+    ASSERT_TRUE(waitFor(
+        [&] {
+          const double left = M_PI / 2 - relative(corner, poseOf(odom_.get())).th;
+          if (left <= 0.001) return true;
+          command(0, std::clamp(2.0 * left, 0.05, 1.5));
+          return false;
+        },
+        kUmlTimeout));
     stopAndWait();
   }
   // Both poses relative to where the square started: odometry must match the ground truth.
-  const Pose2 od = relative(odom0, poseOf(odom_.get())), tr = relative(truth0, poseOf(truth_.get()));
+  const Pose2 od = relative(odom0, poseOf(odom_.get())),
+              tr = relative(truth0, poseOf(truth_.get()));
   EXPECT_NEAR(od.x, tr.x, kSquarePosTol);
   EXPECT_NEAR(od.y, tr.y, kSquarePosTol);
   EXPECT_NEAR(std::remainder(od.th - tr.th, 2 * M_PI), 0.0, kSquareYawTol);
@@ -364,33 +378,13 @@ TEST_F(DriveTest, ResetOdometryZeroesThePose) {
   EXPECT_NEAR(p.th, 0.0, kTwoTicksHeading);
 }
 
-TEST_F(DriveTest, UrdfWithoutTheWheelJointsIsAStartupErrorWithNonZeroExit) {
-  // A second base_controller in its own namespace, with a URDF that lacks the wheel joints.
-  ros::NodeHandle bad("/bad_urdf");
-  bad.setParam("robot_description",
-               std::string("<robot name='no_wheels'><link name='base_link'/></robot>"));
-  const int rc = std::system((baseControllerPath() + " __ns:=/bad_urdf > /tmp/bad_urdf.log 2>&1").c_str());
-  ASSERT_TRUE(WIFEXITED(rc));
-  EXPECT_NE(WEXITSTATUS(rc), 0);
-  EXPECT_NE(WEXITSTATUS(rc), 124) << "the node did not exit on its own";
-  EXPECT_EQ(std::system("grep -q right_wheel_joint /tmp/bad_urdf.log"), 0)
-      << "the error must name the missing joint";
-  // A negative wheel radius override is refused too.
-  bad.setParam("robot_description", std::string());
-  ros::NodeHandle good("/neg_radius");
-  std::string urdf;
-  ASSERT_TRUE(nh_.getParam("robot_description", urdf));
-  good.setParam("robot_description", urdf);
-  good.setParam("drive/wheel_radius", -0.05);
-  const int rc2 = std::system((baseControllerPath() + " __ns:=/neg_radius > /tmp/neg_radius.log 2>&1").c_str());
-  ASSERT_TRUE(WIFEXITED(rc2));
-  EXPECT_NE(WEXITSTATUS(rc2), 0);
-  EXPECT_NE(WEXITSTATUS(rc2), 124);
-  EXPECT_EQ(std::system("grep -q 'wheel_radius = -0.05 must be' /tmp/neg_radius.log"), 0);
-}
-
 int main(int argc, char** argv) {
   testing::InitGoogleTest(&argc, argv);
   ros::init(argc, argv, "drive_test");
-  return RUN_ALL_TESTS();
+  const int rc = RUN_ALL_TESTS();
+  if (::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
+    std::fprintf(stderr, "drive_test: --gtest_filter selects no test case\n");
+    return 1;
+  }
+  return rc;
 }

@@ -218,9 +218,9 @@ TEST_F(MotorDriverOnVcan, FirstSampleIsABaselineThenTicksIntegrate) {
   EXPECT_NEAR(r.current, 1.25, kCurrentTol);
   EXPECT_EQ(r.status, protocol::kStatusEnabled);
   EXPECT_EQ(r.counter, 7);
-  EXPECT_GE(r.stamp_ns, before - kMs);
-  EXPECT_LE(r.stamp_ns, realtimeNs() + kMs);
-  const int64_t first_stamp = r.stamp_ns;
+  EXPECT_GE(r.stamp_real_ns, before - kMs);
+  EXPECT_LE(r.stamp_real_ns, realtimeNs() + kMs);
+  const int64_t first_stamp = r.stamp_real_ns;
 
   ASSERT_TRUE(peer_.feedback(1, 1100, 8));
   ASSERT_TRUE(pumpRightSamples(*driver_, 2));
@@ -229,8 +229,8 @@ TEST_F(MotorDriverOnVcan, FirstSampleIsABaselineThenTicksIntegrate) {
   ASSERT_TRUE(r.has_previous);
   EXPECT_EQ(r.position_ticks, 1100);
   EXPECT_EQ(r.previous_position_ticks, 1000);
-  EXPECT_EQ(r.previous_stamp_ns, first_stamp);
-  EXPECT_GE(r.stamp_ns, first_stamp);
+  EXPECT_EQ(r.previous_stamp_real_ns, first_stamp);
+  EXPECT_GE(r.stamp_real_ns, first_stamp);
   EXPECT_EQ(r.lost_feedback_frames, 0u);
   EXPECT_EQ(r.baselines, 1u);
   EXPECT_FALSE(driver_->left().has_sample) << "node 1 frames do not touch the left wheel";
@@ -331,17 +331,18 @@ TEST_F(MotorDriverOnVcan, OnlineNeedsAFreshHeartbeatAndFreshFeedback) {
   const WheelChannelState r = driver.right();
   ASSERT_TRUE(r.has_heartbeat);
   EXPECT_NEAR(r.heartbeat.supply_voltage, 12.5, 1e-9);
-  const int64_t t = std::max(r.stamp_ns, r.heartbeat_stamp_ns);
+  const int64_t t = std::max(r.stamp_real_ns, r.heartbeat_stamp_real_ns);
   EXPECT_TRUE(r.online(t));
   // Ages: heartbeat_timeout 0.35 s, feedback_timeout 0.1 s (the defaults).
-  EXPECT_FALSE(r.online(r.stamp_ns + 100 * kMs + kMs)) << "feedback older than 0.1 s";
-  EXPECT_TRUE(r.heartbeatFresh(r.heartbeat_stamp_ns + 350 * kMs));
-  EXPECT_FALSE(r.heartbeatFresh(r.heartbeat_stamp_ns + 350 * kMs + kMs));
+  EXPECT_FALSE(r.online(r.stamp_real_ns + 100 * kMs + kMs)) << "feedback older than 0.1 s";
+  EXPECT_TRUE(r.heartbeatFresh(r.heartbeat_stamp_real_ns + 350 * kMs));
+  EXPECT_FALSE(r.heartbeatFresh(r.heartbeat_stamp_real_ns + 350 * kMs + kMs));
   EXPECT_FALSE(driver.online(t)) << "the left controller has said nothing";
   ASSERT_TRUE(peer_.heartbeat(2));
   ASSERT_TRUE(peer_.feedback(2, 0, 0));
   ASSERT_TRUE(pumpUntil(driver, [&] { return driver.left().sequence >= 1; }));
-  EXPECT_TRUE(driver.online(std::max(driver.left().stamp_ns, driver.left().heartbeat_stamp_ns)));
+  EXPECT_TRUE(
+      driver.online(std::max(driver.left().stamp_real_ns, driver.left().heartbeat_stamp_real_ns)));
 }
 
 TEST_F(MotorDriverOnVcan, HeartbeatSilenceBeyondTheTimeoutTakesTheControllerOffline) {
@@ -354,9 +355,9 @@ TEST_F(MotorDriverOnVcan, HeartbeatSilenceBeyondTheTimeoutTakesTheControllerOffl
   EXPECT_TRUE(driver_->right().online(realtimeNs()));
   // Feedback keeps coming every 10 ms, heartbeats do not: offline 50 ms after the last one.
   // Until a sample stamped more than 60 ms after it has been processed:
-  const int64_t silence_start = driver_->right().heartbeat_stamp_ns;
+  const int64_t silence_start = driver_->right().heartbeat_stamp_real_ns;
   const int64_t deadline = realtimeNs() + kDeliveryTimeoutMs * kMs;
-  while (driver_->right().stamp_ns - silence_start <= 60 * kMs) {
+  while (driver_->right().stamp_real_ns - silence_start <= 60 * kMs) {
     ASSERT_LT(realtimeNs(), deadline);
     ASSERT_TRUE(peer_.feedback(1, counter * 10, counter));
     ++counter;
@@ -389,7 +390,7 @@ TEST_F(MotorDriverOnVcan, GoingOfflineBetweenCallsMakesTheNextSampleABaseline) {
   ASSERT_TRUE(pumpRightSamples(*driver_, 1));
   driver_->processIncoming(realtimeNs());  // online now
   // A call whose now is 1 s later sees the controller offline.
-  driver_->processIncoming(driver_->right().stamp_ns + 1000 * kMs);
+  driver_->processIncoming(driver_->right().stamp_real_ns + 1000 * kMs);
   EXPECT_EQ(driver_->right().offline_events, 1u);
   ASSERT_TRUE(peer_.heartbeat(1));
   ASSERT_TRUE(peer_.feedback(1, 5, 1));

@@ -79,11 +79,11 @@ class RawPeer {
 };
 
 /// Waits up to timeout_ms for the socket to be readable, then receives once.
-ReceiveResult receiveWithin(SocketCan& can, CanFrame& frame, int64_t& stamp_ns,
+ReceiveResult receiveWithin(SocketCan& can, CanFrame& frame, int64_t& stamp_real_ns,
                             int timeout_ms = kDeliveryTimeoutMs) {
   pollfd p{can.fd(), POLLIN, 0};
   poll(&p, 1, timeout_ms);
-  return can.receive(frame, stamp_ns);
+  return can.receive(frame, stamp_real_ns);
 }
 
 SocketCanConfig vcanConfig(std::vector<uint32_t> rx_ids = {}) {

@@ -1,0 +1,121 @@
+// The base controller's policy, one control period at a time, without a bus, a clock or ROS:
+//   cmd_vel (target twist, its age) → timeout and NaN check → V_target
+//   controllers online? ── no → the loss reaction: 0 V, Enable = 0 (the bridges coast),
+//                                limiter and integrators back to rest
+//                     └── yes → TwistLimiter → V_ref, V'_ref
+//                               → standstill? (V_target = V_ref = 0, |W_meas| < standstill_speed)
+//                                   yes → 0 V, integrators zeroed, Enable = 1
+//                                   no  → WheelSpeedController → E, Enable = 1
+// The measurement W_meas is a window mean that lags its latest sample by `lag` (≈ window/2,
+// Odometry::twistDelay()); on a ramp that lag would read as a tracking error the integrator
+// winds up on, and the robot would overshoot the acceleration limit. The loop predicts it to
+// now with the acceleration of the limited reference, the acceleration the robot follows:
+//   Ŵ_meas = W_meas + ᵂT_V·V'_ref·lag.
+// The embedding node measures time (dt, the command's age on the monotonic clock), reads the
+// bus and sends what step() returns. Loss reactions beyond "coast" (brake the controllers still
+// online, faults of the feedback or the bus) belong in lossReaction(), the one place that
+// decides what a lost controller gets.
+// Pure: no clocks, no allocation, no exceptions.
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/speed_limiter.h"
+#include "diff_drive_can/wheel_speed_controller.h"
+
+namespace diff_drive_can {
+
+struct BaseControlLoopParameters {
+  TwistLimiterParameters limits;              ///< linear/x/*, angular/z/*
+  WheelSpeedControllerParameters controller;  ///< wheel_speed_controller/*
+  double cmd_vel_timeout = 0.5;    ///< [s] older commands count as none, ≥ 0; 0: never times out
+  double standstill_speed = 0.05;  ///< [rad/s] |W_meas| below this at a zero target is rest, > 0
+
+  /// One message per invalid parameter, named by its key ("cmd_vel_timeout = -1 must be
+  /// >= 0", "linear/x/max_velocity = nan is not a finite number"); empty when valid.
+  std::vector<std::string> validate() const;
+};
+
+/// What the loop does this period (one of three; the flags in BaseControlOutput add to it).
+enum class BaseControlState : uint8_t {
+  driving,     ///< both controllers online, the PI follows V_ref
+  standstill,  ///< commanded to rest and at rest: 0 V, integrators zero, still enabled
+  offline,     ///< a controller is offline: the loss reaction (coast), loop reset to rest
+};
+const char* toString(BaseControlState state);
+
+/// Everything step() needs; index 0 = right wheel (D), 1 = left wheel (E).
+struct BaseControlInput {
+  Eigen::Vector2d V_target = Eigen::Vector2d::Zero();  ///< latest cmd_vel [m/s, rad/s], raw
+  bool has_command = false;  ///< a cmd_vel arrived since start-up (V_target is meaningful)
+  double command_age = 0.0;  ///< [s] since that cmd_vel arrived
+  std::array<bool, 2> controllers_online{{false, false}};  ///< heartbeat and feedback fresh
+  Eigen::Vector2d W_meas = Eigen::Vector2d::Zero();        ///< window-mean wheel speeds [rad/s]
+  double W_meas_lag = 0.0;  ///< [s] how far W_meas lags now (MeasuredWheelSpeeds::lag())
+  double dt = 0.0;          ///< [s] control period
+};
+
+/// Transitions in this period, for the node's log lines (each true in one period only).
+struct BaseControlEvents {
+  bool came_online = false;   ///< both controllers online, not so in the previous period
+  bool went_offline = false;  ///< a controller offline, both were online in the previous period
+  bool timed_out = false;     ///< the command just passed cmd_vel_timeout
+};
+
+/// What to send and why; index 0 = right wheel (D), 1 = left wheel (E).
+struct BaseControlOutput {
+  Eigen::Vector2d E = Eigen::Vector2d::Zero();  ///< voltages to send [V]
+  bool enable = false;  ///< the command frames' Enable flag (0: bridge off, the wheel coasts)
+  bool brake = false;   ///< the command frames' Brake flag; no reaction sets it yet
+  BaseControlState state = BaseControlState::offline;
+  bool timed_out = true;            ///< no command, or older than cmd_vel_timeout: target 0
+  bool command_not_finite = false;  ///< the command had a NaN/Inf component: target 0
+  std::array<bool, 2> saturated{{false, false}};     ///< |E| clipped to the supply voltage
+  Eigen::Vector2d V_ref = Eigen::Vector2d::Zero();   ///< limited reference [m/s, rad/s]
+  Eigen::Vector2d W_meas = Eigen::Vector2d::Zero();  ///< Ŵ_meas, predicted to now [rad/s]
+  WheelSpeedControllerOutput controller;  ///< W_ref, E_ff, error, ... (zero unless driving)
+  BaseControlEvents events;
+};
+
+/// Counters since construction, for diagnostics.
+struct BaseControlStatus {
+  uint64_t steps = 0;
+  uint64_t offline_steps = 0;
+  uint64_t offline_events = 0;    ///< online → offline transitions
+  uint64_t timeouts = 0;          ///< fresh → timed-out transitions
+  uint64_t non_finite_steps = 0;  ///< steps whose command was not finite
+  std::array<uint64_t, 2> saturated_steps{{0, 0}};
+};
+
+class BaseControlLoop {
+ public:
+  /// control_model: the robot model the feed-forward uses (the calibrated drive geometry
+  /// with robot_model's masses and motors).
+  /// @pre control_model.validate() and params.validate() are empty (checked at start-up).
+  BaseControlLoop(const RobotParameters& control_model, const BaseControlLoopParameters& params);
+
+  /// One control period. Never throws; a non-finite or stale command becomes a zero target.
+  BaseControlOutput step(const BaseControlInput& in);
+
+  const BaseControlStatus& status() const { return status_; }
+  const BaseControlLoopParameters& parameters() const { return params_; }
+
+ private:
+  /// The reaction to a lost controller: fills E, enable, brake and resets the loop to rest.
+  void lossReaction(BaseControlOutput& out);
+
+  BaseControlLoopParameters params_;
+  DiffDriveGeometry geometry_;
+  TwistLimiter limiter_;
+  WheelSpeedController controller_;
+  bool was_online_ = false;
+  bool was_timed_out_ = true;
+  BaseControlStatus status_;
+};
+
+}  // namespace diff_drive_can

@@ -1,0 +1,121 @@
+// One control period of the base: command checks, the loss reaction, limiter, standstill and
+// wheel-speed PI (see base_control_loop.h).
+#include "diff_drive_can/base_control_loop.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "diff_drive_can/diff_drive_kinematics.h"
+
+namespace diff_drive_can {
+
+namespace {
+
+void checkNonNegative(std::vector<std::string>& errors, const char* key, double value,
+                      bool zero_ok) {
+  if (std::isfinite(value) && (zero_ok ? value >= 0.0 : value > 0.0)) return;
+  std::ostringstream msg;
+  if (!std::isfinite(value)) {
+    msg << key << " = " << value << " is not a finite number";
+  } else {
+    msg << key << " = " << value << (zero_ok ? " must be >= 0" : " must be > 0");
+  }
+  errors.push_back(msg.str());
+}
+
+}  // namespace
+
+std::vector<std::string> BaseControlLoopParameters::validate() const {
+  std::vector<std::string> errors = limits.validate();
+  for (const std::string& e : controller.validate()) errors.push_back(e);
+  checkNonNegative(errors, "cmd_vel_timeout", cmd_vel_timeout, true);
+  checkNonNegative(errors, "standstill_speed", standstill_speed, false);
+  return errors;
+}
+
+const char* toString(BaseControlState state) {
+  switch (state) {
+    case BaseControlState::driving:
+      return "driving";
+    case BaseControlState::standstill:
+      return "standstill";
+    case BaseControlState::offline:
+      return "controller offline";
+  }
+  return "unknown";
+}
+
+BaseControlLoop::BaseControlLoop(const RobotParameters& control_model,
+                                 const BaseControlLoopParameters& params)
+    : params_(params),
+      geometry_(control_model.geometry),
+      limiter_(params.limits),
+      controller_(control_model, params.controller) {}
+
+BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
+  BaseControlOutput out;
+  ++status_.steps;
+
+  // Reference handling: a stale command is no command, a non-finite one is a stop.
+  out.timed_out = !in.has_command ||
+                  (params_.cmd_vel_timeout > 0.0 && !(in.command_age <= params_.cmd_vel_timeout));
+  Eigen::Vector2d V_target = Eigen::Vector2d::Zero();
+  if (!out.timed_out) {
+    out.command_not_finite = !in.V_target.allFinite();
+    if (out.command_not_finite) {
+      ++status_.non_finite_steps;
+    } else {
+      V_target = in.V_target;
+    }
+  }
+  out.events.timed_out = out.timed_out && !was_timed_out_;
+  if (out.events.timed_out) ++status_.timeouts;
+  was_timed_out_ = out.timed_out;
+
+  // Ŵ_meas = W_meas + ᵂT_V·V'_ref·lag, with the reference's acceleration the robot followed.
+  out.W_meas = in.W_meas + wheelFromBody(geometry_, limiter_.acceleration()) * in.W_meas_lag;
+
+  const bool online = in.controllers_online[0] && in.controllers_online[1];
+  out.events.came_online = online && !was_online_;
+  out.events.went_offline = !online && was_online_;
+  if (out.events.went_offline) ++status_.offline_events;
+  was_online_ = online;
+  if (!online) {
+    ++status_.offline_steps;
+    lossReaction(out);
+    return out;
+  }
+
+  // Command writing: limited reference, then rest or the PI.
+  out.V_ref = limiter_.limit(V_target, in.dt);
+  out.enable = true;
+  const bool at_rest = V_target.isZero() && out.V_ref.isZero() &&
+                       out.W_meas.cwiseAbs().maxCoeff() < params_.standstill_speed;
+  if (at_rest) {
+    // Commanded to rest and at rest: every setpoint and integrator at zero and 0 V, so a
+    // residual integrator cannot make the robot creep below the encoders' speed resolution.
+    out.state = BaseControlState::standstill;
+    controller_.reset();
+    return out;
+  }
+  out.state = BaseControlState::driving;
+  out.controller = controller_.update(out.V_ref, limiter_.acceleration(), out.W_meas, in.dt);
+  out.E = out.controller.E;
+  out.saturated = out.controller.saturated;
+  for (int i = 0; i < 2; ++i) status_.saturated_steps[i] += out.saturated[i] ? 1 : 0;
+  return out;
+}
+
+void BaseControlLoop::lossReaction(BaseControlOutput& out) {
+  // No feedback to close the loop on: 0 V with Enable = 0 to both controllers every period, so
+  // their bridges are off and the wheels coast (commands keep arriving: the controllers'
+  // watchdog does not fire). Restart from rest when both are back.
+  out.state = BaseControlState::offline;
+  out.E.setZero();
+  out.enable = false;
+  out.brake = false;
+  limiter_.reset(Eigen::Vector2d::Zero());
+  controller_.reset();
+}
+
+}  // namespace diff_drive_can

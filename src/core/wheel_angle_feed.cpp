@@ -1,0 +1,19 @@
+// Wheel angles to Odometry increments with baselines (see wheel_angle_feed.h).
+#include "diff_drive_can/wheel_angle_feed.h"
+
+namespace diff_drive_can {
+
+OdometryStatus WheelAngleFeed::add(Odometry& odometry, const Eigen::Vector2d& phi, int64_t stamp_ns,
+                                   bool baseline) {
+  if (!phi.allFinite()) return OdometryStatus::kNonFiniteInput;
+  OdometryStatus status = OdometryStatus::kBaselineSet;
+  if (baseline || !odometry.hasBaseline()) {
+    odometry.setBaseline(stamp_ns);
+  } else {
+    status = odometry.update(phi(0) - last_phi_(0), phi(1) - last_phi_(1), stamp_ns);
+  }
+  last_phi_ = phi;
+  return status;
+}
+
+}  // namespace diff_drive_can

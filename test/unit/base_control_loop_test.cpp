@@ -1,0 +1,320 @@
+// BaseControlLoop: every branch of one control period (timeout, NaN, standstill, a lost
+// controller and its return, saturation, the forward prediction of the measurement), with the
+// expected numbers derived from the limiter and PI laws in the comments; and
+// MeasuredWheelSpeeds, the loop's measurement.
+#include "diff_drive_can/base_control_loop.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "diff_drive_can/measured_wheel_speeds.h"
+#include "test_helpers.h"
+
+using namespace diff_drive_can;
+using diff_drive_can::test::kMachineTol;
+
+namespace {
+
+constexpr double kDt = 0.01;      ///< control period [s] (100 Hz)
+constexpr double kAccel = 0.8;    ///< linear/x acceleration limit [m/s²]
+constexpr double kTimeout = 0.5;  ///< cmd_vel_timeout [s]
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+/// config/base_controller.yaml's loop: |a| ≤ 0.8 m/s², 3 rad/s²; kp 0.5, ki 5; 0.5 s timeout.
+BaseControlLoopParameters parameters() {
+  BaseControlLoopParameters p;
+  p.limits.linear.has_velocity_limits = true;
+  p.limits.linear.max_velocity = 0.6;
+  p.limits.linear.min_velocity = -0.6;
+  p.limits.linear.has_acceleration_limits = true;
+  p.limits.linear.max_acceleration = kAccel;
+  p.limits.linear.min_acceleration = -kAccel;
+  p.limits.angular.has_acceleration_limits = true;
+  p.limits.angular.max_acceleration = 3.0;
+  p.limits.angular.min_acceleration = -3.0;
+  p.cmd_vel_timeout = kTimeout;
+  p.standstill_speed = 0.05;
+  return p;
+}
+
+/// The default robot: r_D = r_E = 0.05 m, b = 0.3 m, 12 V supply.
+RobotParameters robot() { return RobotParameters(); }
+
+/// A fresh command v [m/s], ω [rad/s], both controllers online, the robot at rest.
+BaseControlInput command(double v, double w, double age = 0.0) {
+  BaseControlInput in;
+  in.V_target = Eigen::Vector2d(v, w);
+  in.has_command = true;
+  in.command_age = age;
+  in.controllers_online = {{true, true}};
+  in.dt = kDt;
+  return in;
+}
+
+}  // namespace
+
+TEST(BaseControlLoopParameters, ValidateNamesTheKey) {
+  EXPECT_TRUE(parameters().validate().empty());
+  BaseControlLoopParameters p = parameters();
+  p.cmd_vel_timeout = -1.0;
+  p.standstill_speed = 0.0;
+  p.limits.linear.max_velocity = kNaN;
+  p.controller.kp = -1.0;
+  const std::vector<std::string> e = p.validate();
+  ASSERT_EQ(e.size(), 4u);
+  EXPECT_EQ(e[0], "linear/x/max_velocity = nan is not a finite number");
+  EXPECT_EQ(e[1], "wheel_speed_controller/kp = -1 must be >= 0");
+  EXPECT_EQ(e[2], "cmd_vel_timeout = -1 must be >= 0");
+  EXPECT_EQ(e[3], "standstill_speed = 0 must be > 0");
+  p = parameters();
+  p.cmd_vel_timeout = 0.0;  // 0 disables the timeout: valid
+  EXPECT_TRUE(p.validate().empty());
+}
+
+TEST(BaseControlLoop, NoCommandYetIsATimedOutZeroTargetWithoutATimeoutEvent) {
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlInput in = command(0.3, 0.0);
+  in.has_command = false;  // V_target is ignored
+  const BaseControlOutput out = loop.step(in);
+  EXPECT_TRUE(out.timed_out);
+  EXPECT_FALSE(out.events.timed_out);  // nothing timed out: there was no command
+  EXPECT_TRUE(out.V_ref.isZero());
+  EXPECT_EQ(out.state, BaseControlState::standstill);  // zero target, at rest
+  EXPECT_TRUE(out.enable);
+  EXPECT_TRUE(out.E.isZero());
+  EXPECT_TRUE(out.events.came_online);
+}
+
+TEST(BaseControlLoop, FreshCommandRampsAtTheAccelerationLimit) {
+  // v_k = v_{k−1} + clamp(0.3 − v_{k−1}, −a·dt, a·dt): 0.008, 0.016, ... m/s; ω stays 0.
+  BaseControlLoop loop(robot(), parameters());
+  for (int k = 1; k <= 10; ++k) {
+    const BaseControlOutput out = loop.step(command(0.3, 0.0));
+    EXPECT_NEAR(out.V_ref(0), k * kAccel * kDt, kMachineTol);
+    EXPECT_EQ(out.V_ref(1), 0.0);
+    EXPECT_EQ(out.state, BaseControlState::driving);
+    EXPECT_TRUE(out.enable);
+    EXPECT_FALSE(out.brake);
+    EXPECT_FALSE(out.timed_out);
+    // W_ref = ᵂT_V·V_ref: both wheels v/r = 0.008·k/0.05 = 0.16·k rad/s.
+    EXPECT_NEAR(out.controller.W_ref(0), 0.16 * k, kMachineTol);
+    EXPECT_NEAR(out.controller.W_ref(1), 0.16 * k, kMachineTol);
+    EXPECT_TRUE(out.E == out.controller.E);
+  }
+}
+
+TEST(BaseControlLoop, CommandOlderThanTheTimeoutRampsDownAndReportsOnce) {
+  BaseControlLoop loop(robot(), parameters());
+  for (int k = 0; k < 10; ++k) loop.step(command(0.3, 0.0, 0.1));  // V_ref = 10·0.008 = 0.08
+  // Exactly at the timeout the command still counts (age ≤ cmd_vel_timeout).
+  BaseControlOutput out = loop.step(command(0.3, 0.0, kTimeout));
+  EXPECT_FALSE(out.timed_out);
+  EXPECT_NEAR(out.V_ref(0), 0.088, kMachineTol);
+  // Past it: target 0, the limiter ramps down at a·dt: 0.088 − 0.008 = 0.080 m/s, still
+  // enabled and closing the loop (no jump to 0, no coasting).
+  out = loop.step(command(0.3, 0.0, kTimeout + 1e-6));
+  EXPECT_TRUE(out.timed_out);
+  EXPECT_TRUE(out.events.timed_out);
+  EXPECT_NEAR(out.V_ref(0), 0.080, kMachineTol);
+  EXPECT_EQ(out.state, BaseControlState::driving);
+  EXPECT_TRUE(out.enable);
+  out = loop.step(command(0.3, 0.0, kTimeout + kDt));
+  EXPECT_TRUE(out.timed_out);
+  EXPECT_FALSE(out.events.timed_out);  // the transition is reported once
+  EXPECT_NEAR(out.V_ref(0), 0.072, kMachineTol);
+  EXPECT_EQ(loop.status().timeouts, 1u);
+  // A fresh command again: followed from where the ramp is, 0.072 + 0.008.
+  out = loop.step(command(0.3, 0.0, 0.0));
+  EXPECT_FALSE(out.timed_out);
+  EXPECT_NEAR(out.V_ref(0), 0.080, kMachineTol);
+}
+
+TEST(BaseControlLoop, ZeroTimeoutNeverTimesOut) {
+  BaseControlLoopParameters p = parameters();
+  p.cmd_vel_timeout = 0.0;
+  BaseControlLoop loop(robot(), p);
+  const BaseControlOutput out = loop.step(command(0.3, 0.0, 1e6));  // 11.6 days old
+  EXPECT_FALSE(out.timed_out);
+  EXPECT_NEAR(out.V_ref(0), kAccel * kDt, kMachineTol);
+}
+
+TEST(BaseControlLoop, NonFiniteCommandIsAStopAndTheNextFiniteOneIsFollowed) {
+  BaseControlLoop loop(robot(), parameters());
+  for (int k = 0; k < 10; ++k) loop.step(command(0.3, 0.0));  // V_ref = 0.08
+  // NaN in v: target 0, ramp down 0.08 → 0.072 exactly like a timeout, E finite.
+  BaseControlOutput out = loop.step(command(kNaN, 0.5));
+  EXPECT_TRUE(out.command_not_finite);
+  EXPECT_FALSE(out.timed_out);
+  EXPECT_NEAR(out.V_ref(0), 0.072, kMachineTol);
+  EXPECT_EQ(out.V_ref(1), 0.0);  // ω = 0.5 of the same message is not obeyed either
+  EXPECT_TRUE(out.E.allFinite());
+  EXPECT_TRUE(out.enable);
+  // +inf in ω: the same.
+  out = loop.step(command(0.1, kInf));
+  EXPECT_TRUE(out.command_not_finite);
+  EXPECT_NEAR(out.V_ref(0), 0.064, kMachineTol);
+  EXPECT_EQ(out.V_ref(1), 0.0);
+  EXPECT_EQ(loop.status().non_finite_steps, 2u);
+  // A finite command: 0.064 + 0.008.
+  out = loop.step(command(0.3, 0.0));
+  EXPECT_FALSE(out.command_not_finite);
+  EXPECT_NEAR(out.V_ref(0), 0.072, kMachineTol);
+}
+
+TEST(BaseControlLoop, StandstillZeroesTheIntegratorsOnlyBelowTheStandstillSpeed) {
+  BaseControlLoop loop(robot(), parameters());
+  // Rolling at 0.06 rad/s > standstill_speed with a zero target: the PI brakes the wheels.
+  // V_ref = 0 and V'_ref = 0 give E_ff = 0; e = 0 − 0.06; k_i·e·dt = 5·(−0.06)·0.01 = −0.003 V;
+  // E = k_p·e + k_i·∫e = 0.5·(−0.06) − 0.003 = −0.033 V per wheel.
+  BaseControlInput in = command(0.0, 0.0);
+  in.W_meas = Eigen::Vector2d(0.06, 0.06);
+  BaseControlOutput out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::driving);
+  EXPECT_NEAR(out.E(0), -0.033, kMachineTol);
+  EXPECT_NEAR(out.E(1), -0.033, kMachineTol);
+  EXPECT_NEAR(out.controller.integrator(0), -0.003, kMachineTol);
+  // Below it (0.04 rad/s): rest. 0 V, still enabled, integrators zero (not −0.003 − ...).
+  in.W_meas = Eigen::Vector2d(0.04, -0.04);
+  out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::standstill);
+  EXPECT_TRUE(out.E.isZero());
+  EXPECT_TRUE(out.enable);
+  EXPECT_TRUE(out.controller.integrator.isZero());
+  // Rolling again: the integrator starts from 0, so it is −0.003 V after one period again.
+  in.W_meas = Eigen::Vector2d(0.06, 0.06);
+  out = loop.step(in);
+  EXPECT_NEAR(out.controller.integrator(0), -0.003, kMachineTol);
+}
+
+TEST(BaseControlLoop, ZeroTargetWhileTheReferenceStillRampsIsNotStandstill) {
+  BaseControlLoop loop(robot(), parameters());
+  for (int k = 0; k < 10; ++k) loop.step(command(0.3, 0.0));   // V_ref = 0.08
+  const BaseControlOutput out = loop.step(command(0.0, 0.0));  // wheels read 0 (W_meas = 0)
+  EXPECT_NEAR(out.V_ref(0), 0.072, kMachineTol);
+  EXPECT_EQ(out.state, BaseControlState::driving);
+}
+
+TEST(BaseControlLoop, LostControllerCoastsThenRestartsFromRest) {
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlOutput out;
+  for (int k = 0; k < 10; ++k) out = loop.step(command(0.3, 0.0));  // V_ref = 0.08
+  EXPECT_FALSE(out.controller.integrator.isZero());
+  // The left controller goes offline: 0 V with Enable = 0 to both (coast), no Brake.
+  BaseControlInput in = command(0.3, 0.0);
+  in.controllers_online = {{true, false}};
+  out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::offline);
+  EXPECT_TRUE(out.events.went_offline);
+  EXPECT_FALSE(out.enable);
+  EXPECT_FALSE(out.brake);
+  EXPECT_TRUE(out.E.isZero());
+  EXPECT_TRUE(out.V_ref.isZero());
+  out = loop.step(in);
+  EXPECT_FALSE(out.events.went_offline);  // reported once
+  EXPECT_EQ(out.state, BaseControlState::offline);
+  in.controllers_online = {{false, true}};  // the other one: still offline
+  EXPECT_EQ(loop.step(in).state, BaseControlState::offline);
+  EXPECT_EQ(loop.status().offline_events, 1u);
+  EXPECT_EQ(loop.status().offline_steps, 3u);
+  // Both back: the limiter restarts from rest (V_ref = a·dt = 0.008, not 0.088) and the
+  // integrators from 0: with W_meas = W_ref the error is 0, so ∫ stays exactly 0.
+  in = command(0.3, 0.0);
+  in.W_meas = Eigen::Vector2d(0.16, 0.16);  // ᵂT_V·[0.008 0]ᵀ
+  out = loop.step(in);
+  EXPECT_TRUE(out.events.came_online);
+  EXPECT_EQ(out.state, BaseControlState::driving);
+  EXPECT_TRUE(out.enable);
+  EXPECT_NEAR(out.V_ref(0), kAccel * kDt, kMachineTol);
+  EXPECT_NEAR(out.controller.integrator(0), 0.0, kMachineTol);
+  EXPECT_NEAR(out.controller.integrator(1), 0.0, kMachineTol);
+}
+
+TEST(BaseControlLoop, OfflineFromTheStartHasNoTransition) {
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlInput in = command(0.3, 0.0);
+  in.controllers_online = {{false, false}};
+  const BaseControlOutput out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::offline);
+  EXPECT_FALSE(out.events.went_offline);  // never was online
+  EXPECT_FALSE(out.enable);
+  EXPECT_EQ(loop.status().offline_events, 0u);
+}
+
+TEST(BaseControlLoop, SaturatedWheelIsClippedToTheSupplyWithoutWindingUp) {
+  // The wheels read −100 rad/s against W_ref = +0.16 rad/s: e ≈ 100 rad/s, k_p·e ≈ 50 V > 12 V.
+  // E = +supply_voltage = 12 V per wheel, saturated; the integrator step k_i·e·dt > 0 would push
+  // further, so it is skipped (conditional integration): ∫ stays 0.
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlInput in = command(0.3, 0.0);
+  in.W_meas = Eigen::Vector2d(-100.0, -100.0);
+  BaseControlOutput out = loop.step(in);
+  EXPECT_EQ(out.E(0), robot().supply_voltage);
+  EXPECT_EQ(out.E(1), robot().supply_voltage);
+  EXPECT_TRUE(out.saturated[0]);
+  EXPECT_TRUE(out.saturated[1]);
+  EXPECT_TRUE(out.controller.integrator.isZero());
+  // Only the right wheel saturated: the left reads its setpoint.
+  in.W_meas = Eigen::Vector2d(-100.0, 0.32);  // W_ref = 2·0.16 in the second period
+  out = loop.step(in);
+  EXPECT_TRUE(out.saturated[0]);
+  EXPECT_FALSE(out.saturated[1]);
+  EXPECT_LT(std::abs(out.E(1)), robot().supply_voltage);
+  EXPECT_EQ(loop.status().saturated_steps[0], 2u);
+  EXPECT_EQ(loop.status().saturated_steps[1], 1u);
+}
+
+TEST(BaseControlLoop, MeasurementIsPredictedByTheReferenceAccelerationTimesItsLag) {
+  BaseControlLoop loop(robot(), parameters());
+  loop.step(command(0.3, 0.0));  // V_ref = 0.008 m/s, V'_ref = (0.8 m/s², 0)
+  // Ŵ = W_meas + ᵂT_V·V'_ref·lag = (0.1, 0.1) + (0.8/0.05)·0.01 = 0.1 + 0.16 = 0.26 rad/s.
+  BaseControlInput in = command(0.3, 0.0);
+  in.W_meas = Eigen::Vector2d(0.1, 0.1);
+  in.W_meas_lag = 0.01;
+  const BaseControlOutput out = loop.step(in);
+  EXPECT_NEAR(out.W_meas(0), 0.26, kMachineTol);
+  EXPECT_NEAR(out.W_meas(1), 0.26, kMachineTol);
+  // The PI acts on the prediction: e = W_ref − Ŵ = 0.32 − 0.26 = 0.06 rad/s.
+  EXPECT_NEAR(out.controller.error(0), 0.06, kMachineTol);
+  // Turning in place: V'_ref = (0, 3 rad/s²) after one period; ᵂT_V·(0, 3)·0.01 =
+  // (±b/(2r)·3·0.01) = ±(0.3/0.1)·0.03 = ±0.09 rad/s (right +, left −).
+  BaseControlLoop turning(robot(), parameters());
+  turning.step(command(0.0, 1.0));
+  in = command(0.0, 1.0);
+  in.W_meas_lag = 0.01;
+  const BaseControlOutput t = turning.step(in);
+  EXPECT_NEAR(t.W_meas(0), 0.09, kMachineTol);
+  EXPECT_NEAR(t.W_meas(1), -0.09, kMachineTol);
+}
+
+TEST(MeasuredWheelSpeeds, ConstantSpeedsAreExactAndLagHalfTheWindow) {
+  // φ_D = 2·t, φ_E = −1·t rad at 100 Hz over a 0.02 s window: the window mean is exact for a
+  // constant twist and spans 2 samples of 0.01 s, so lag = 0.02/2 = 0.01 s.
+  const DiffDriveGeometry g;
+  MeasuredWheelSpeeds m(g, 0.02);
+  EXPECT_TRUE(m.speeds().isZero());
+  for (int k = 0; k <= 10; ++k) {
+    const double t = 0.01 * k;
+    m.addSample(Eigen::Vector2d(2.0 * t, -1.0 * t), static_cast<int64_t>(1e7) * k, k == 0);
+  }
+  EXPECT_NEAR(m.speeds()(0), 2.0, 1e-9);
+  EXPECT_NEAR(m.speeds()(1), -1.0, 1e-9);
+  EXPECT_NEAR(m.lag(), 0.01, 1e-12);
+}
+
+TEST(MeasuredWheelSpeeds, BaselineRestartsWithoutAJump) {
+  const DiffDriveGeometry g;
+  MeasuredWheelSpeeds m(g, 0.02);
+  for (int k = 0; k <= 5; ++k) {
+    m.addSample(Eigen::Vector2d(1.0 * 0.01 * k, 1.0 * 0.01 * k), static_cast<int64_t>(1e7) * k,
+                k == 0);
+  }
+  // The counters restart at 1000 rad (a controller reboot): not a 1000 rad step in 0.01 s.
+  m.addSample(Eigen::Vector2d(1000.0, 1000.0), 60000000, true);
+  EXPECT_TRUE(m.speeds().isZero());
+  EXPECT_EQ(m.lag(), 0.0);
+  m.addSample(Eigen::Vector2d(1000.01, 1000.01), 70000000, false);
+  EXPECT_NEAR(m.speeds()(0), 1.0, 1e-9);
+}
