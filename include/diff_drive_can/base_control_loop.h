@@ -71,7 +71,9 @@ struct BaseControlEvents {
 struct BaseControlOutput {
   Eigen::Vector2d E = Eigen::Vector2d::Zero();  ///< voltages to send [V]
   bool enable = false;  ///< the command frames' Enable flag (0: bridge off, the wheel coasts)
-  bool brake = false;   ///< the command frames' Brake flag; no reaction sets it yet
+  /// The Brake flag per wheel (a reaction may brake only the controllers still online); no
+  /// reaction sets it yet, and MotorDriver::sendVoltages() sends Brake = 0.
+  std::array<bool, 2> brake{{false, false}};
   BaseControlState state = BaseControlState::offline;
   bool timed_out = true;            ///< no command, or older than cmd_vel_timeout: target 0
   bool command_not_finite = false;  ///< the command had a NaN/Inf component: target 0

@@ -4,9 +4,10 @@
 // polls fd(), calls processIncoming() and sendVoltages() each cycle, and recover() when
 // status().can is not sendable and checkLink() reports the link up.
 //
-// Clock: every *_ns time is CLOCK_REALTIME in ns since the Unix epoch, the clock of the
-// kernel receive stamps (SO_TIMESTAMPNS). `now_real_ns` arguments must come from the same clock
-// (realtimeNs(), or ros::Time::now() without sim time); ages are now_real_ns − stamp_real_ns.
+// Clock: every *_real_ns time is CLOCK_REALTIME in ns since the Unix epoch, the clock of the
+// kernel receive stamps (SO_TIMESTAMPNS). `now_real_ns` arguments must come from the same
+// clock (realtimeNs(), or ros::Time::now() without sim time); ages are
+// now_real_ns − stamp_real_ns. The *_timeout_ns are durations [ns].
 #pragma once
 
 #include <cstdint>

@@ -119,8 +119,9 @@ class Odometry {
   };
 
   void integratePose(double ds, double dtheta, double dphi_D, double dphi_E);
-  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step (c, s: cos, sin of the mean heading).
-  void propagateCovariance(double ds, double c, double s, double sinc, double dsinc, double dphi_D,
+  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step: ds [m], h = Δθ/2 [rad], c, s: cos, sin of the mean
+  /// heading θ + h, sinc_h = sinc(h), dphi_D, dphi_E [rad].
+  void propagateCovariance(double ds, double h, double c, double s, double sinc_h, double dphi_D,
                            double dphi_E);
   void pushWindowSample(int64_t stamp_ns);
   /// Covariance of one reading's quantisation mapped to the pose at heading θ: G₀·Σ_q·G₀ᵀ.

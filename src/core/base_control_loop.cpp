@@ -113,7 +113,7 @@ void BaseControlLoop::lossReaction(BaseControlOutput& out) {
   out.state = BaseControlState::offline;
   out.E.setZero();
   out.enable = false;
-  out.brake = false;
+  out.brake = {{false, false}};
   limiter_.reset(Eigen::Vector2d::Zero());
   controller_.reset();
 }

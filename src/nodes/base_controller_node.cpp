@@ -65,6 +65,42 @@ bool loadLoopParameters(const ros::NodeHandle& pnh, BaseControlLoopParameters& p
   return errors.empty();
 }
 
+/// Everything base_controller reads at start-up.
+struct Config {
+  RobotParameters robot;   ///< robot_model/*
+  MotorDriverConfig link;  ///< can/*
+  DriveGeometry drive;     ///< robot_description + drive/*
+  BaseControlLoopParameters loop;
+  double counts_per_rev = 0;  ///< encoder/counts_per_revolution
+  double control_rate = 0;    ///< ~control_rate [Hz]
+  double window = 0;          ///< ~measured_velocity_window [s]
+  bool publish_cmd = false;   ///< ~publish_cmd
+
+  /// The loop's model: the drive geometry (URDF, calibrated), robot_model's masses and motors.
+  RobotParameters controlModel() const {
+    RobotParameters model = robot;
+    model.geometry = drive.geometry;
+    return model;
+  }
+};
+
+/// Reads once and logs every value; false (after a FATAL per bad value) when any is refused.
+bool loadConfig(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, Config& c) {
+  bool ok = loadRobotModel(nh, c.robot);
+  ok = loadCanLink(nh, c.link, c.counts_per_rev) && ok;
+  ok = loadDriveGeometry(nh, c.drive) && ok;
+  ok = readPositive(pnh, "control_rate", 100.0, c.control_rate) && ok;
+  ok = readPositive(pnh, "measured_velocity_window", 0.02, c.window) && ok;
+  c.publish_cmd = readParam(pnh, "publish_cmd", false);
+  ok = loadLoopParameters(pnh, c.loop) && ok;
+  if (c.robot.supply_voltage > protocol::kMaxCommandVoltage) {
+    ROS_FATAL("robot_model/supply_voltage = %g V: the CAN protocol carries at most %g V",
+              c.robot.supply_voltage, protocol::kMaxCommandVoltage);
+    ok = false;
+  }
+  return ok;
+}
+
 /// The latest cmd_vel as received (the loop decides what a NaN or a stale one means).
 struct CommandInput {
   Eigen::Vector2d V_target = Eigen::Vector2d::Zero();  ///< [m/s, rad/s]
@@ -79,6 +115,9 @@ struct NodeCounters {
 
 /// Measurement side: new sample pairs → wheel_states and MeasuredWheelSpeeds.
 struct FeedbackInput {
+  FeedbackInput(const TicksPerRadian& ticks_per_rad, const DiffDriveGeometry& geometry,
+                double window_s)
+      : tpr(ticks_per_rad), measured(geometry, window_s) {}
   TicksPerRadian tpr;
   MeasuredWheelSpeeds measured;
   WheelStatesAssembler assembler;
@@ -92,6 +131,31 @@ struct FeedbackInput {
     return true;
   }
 };
+
+/// The loop's input at now (both clocks: the command's age is monotonic, the driver realtime).
+BaseControlInput loopInput(const CommandInput& cmd, const MotorDriver& driver,
+                           const MeasuredWheelSpeeds& measured, int64_t now_mono_ns,
+                           int64_t now_real_ns, double dt) {
+  BaseControlInput in;
+  in.V_target = cmd.V_target;
+  in.has_command = cmd.received_mono_ns != 0;
+  in.command_age = 1e-9 * static_cast<double>(now_mono_ns - cmd.received_mono_ns);
+  in.controllers_online = {{driver.right().online(now_real_ns), driver.left().online(now_real_ns)}};
+  in.W_meas = measured.speeds();
+  in.W_meas_lag = measured.lag();
+  in.dt = dt;
+  return in;
+}
+
+/// cmd_vel_out: the limited command V_ref, while the controllers are online.
+void publishLimitedCommand(ros::Publisher& pub, const BaseControlOutput& out) {
+  if (!pub || out.state == BaseControlState::offline) return;
+  geometry_msgs::TwistStamped c;
+  c.header.stamp = ros::Time::now();
+  c.twist.linear.x = out.V_ref(0);
+  c.twist.angular.z = out.V_ref(1);
+  pub.publish(c);
+}
 
 void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
                     const BaseControlLoop& loop, const BaseControlOutput& last,
@@ -189,31 +253,12 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "base_controller");
   ros::NodeHandle nh, pnh("~");
 
-  // ---- configuration: read once, log every value, refuse bad values before the loop ----
-  RobotParameters robot;
-  MotorDriverConfig link;
-  DriveGeometry drive;
-  BaseControlLoopParameters loop_params;
-  double counts_per_rev = 0, control_rate = 0, window = 0;
-  bool ok = loadRobotModel(nh, robot);
-  ok = loadCanLink(nh, link, counts_per_rev) && ok;
-  ok = loadDriveGeometry(nh, drive) && ok;
-  ok = readPositive(pnh, "control_rate", 100.0, control_rate) && ok;
-  ok = readPositive(pnh, "measured_velocity_window", 0.02, window) && ok;
-  const bool publish_cmd = readParam(pnh, "publish_cmd", false);
-  ok = loadLoopParameters(pnh, loop_params) && ok;
-  if (robot.supply_voltage > protocol::kMaxCommandVoltage) {
-    ROS_FATAL("robot_model/supply_voltage = %g V: the CAN protocol carries at most %g V",
-              robot.supply_voltage, protocol::kMaxCommandVoltage);
-    ok = false;
-  }
-  if (!ok) return 1;
-  // The loop's model: the drive geometry (URDF, calibrated), robot_model's masses and motors.
-  RobotParameters control_model = robot;
-  control_model.geometry = drive.geometry;
-  BaseControlLoop loop(control_model, loop_params);
-  FeedbackInput feedback{
-      TicksPerRadian(robot, counts_per_rev), MeasuredWheelSpeeds(drive.geometry, window), {}, {}};
+  Config cfg;
+  if (!loadConfig(nh, pnh, cfg)) return 1;
+  BaseControlLoop loop(cfg.controlModel(), cfg.loop);
+  FeedbackInput feedback(TicksPerRadian(cfg.robot, cfg.counts_per_rev), cfg.drive.geometry,
+                         cfg.window);
+  const MotorDriverConfig& link = cfg.link;
   MotorDriver driver(link);
   if (!driver.open()) {
     for (const auto& e : driver.configErrors()) ROS_FATAL("base_controller: %s", e.c_str());
@@ -238,7 +283,7 @@ int main(int argc, char** argv) {
   ros::Publisher states_pub = nh.advertise<WheelStates>("wheel_states", 50);
   ros::Publisher state_pub = nh.advertise<ControllerState>("controller_state", 10);
   ros::Publisher cmd_out_pub;
-  if (publish_cmd) cmd_out_pub = nh.advertise<geometry_msgs::TwistStamped>("cmd_vel_out", 10);
+  if (cfg.publish_cmd) cmd_out_pub = nh.advertise<geometry_msgs::TwistStamped>("cmd_vel_out", 10);
   NodeCounters counters;
   BaseControlOutput out;
   diagnostic_updater::Updater diagnostics(nh, pnh);
@@ -246,10 +291,10 @@ int main(int argc, char** argv) {
   addDiagnostics(diagnostics, driver, loop, out, cmd, counters);
 
   // ---- the socket loop ----
-  const double dt = 1.0 / control_rate;
+  const double dt = 1.0 / cfg.control_rate;
   const int64_t period_ns = static_cast<int64_t>(1e9 * dt);
   int64_t next_period_mono_ns = monotonicNs() + period_ns;
-  ROS_INFO("base_controller: running at %.1f Hz on %s", control_rate, link.interface.c_str());
+  ROS_INFO("base_controller: running at %.1f Hz on %s", cfg.control_rate, link.interface.c_str());
   while (ros::ok()) {
     waitForFrameOrDeadline(driver.fd(), next_period_mono_ns);
     const int64_t now_real_ns = realtimeNs();
@@ -268,17 +313,8 @@ int main(int argc, char** argv) {
       driver.recover();
     }
 
-    BaseControlInput in;
-    in.V_target = cmd.V_target;
-    in.has_command = cmd.received_mono_ns != 0;
-    in.command_age = 1e-9 * static_cast<double>(now_mono_ns - cmd.received_mono_ns);
-    in.controllers_online = {
-        {driver.right().online(now_real_ns), driver.left().online(now_real_ns)}};
-    in.W_meas = feedback.measured.speeds();
-    in.W_meas_lag = feedback.measured.lag();
-    in.dt = dt;
-    out = loop.step(in);
-    logEvents(out, driver, now_real_ns, loop_params.cmd_vel_timeout);
+    out = loop.step(loopInput(cmd, driver, feedback.measured, now_mono_ns, now_real_ns, dt));
+    logEvents(out, driver, now_real_ns, cfg.loop.cmd_vel_timeout);
 
     const CommandSendResult sent = driver.sendVoltages(out.E(0), out.E(1), out.enable, now_real_ns);
     if (!sent.ok()) {
@@ -287,13 +323,7 @@ int main(int argc, char** argv) {
                         toString(sent.right), toString(sent.left), driver.status().can.message);
     }
     state_pub.publish(toControllerStateMsg(out, now_real_ns));
-    if (publish_cmd && out.state != BaseControlState::offline) {
-      geometry_msgs::TwistStamped c;
-      c.header.stamp = ros::Time::now();
-      c.twist.linear.x = out.V_ref(0);
-      c.twist.angular.z = out.V_ref(1);
-      cmd_out_pub.publish(c);
-    }
+    publishLimitedCommand(cmd_out_pub, out);
     diagnostics.update();
   }
   driver.sendVoltages(0.0, 0.0, false, realtimeNs());

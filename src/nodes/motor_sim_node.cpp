@@ -86,6 +86,65 @@ bool due(int64_t now_mono_ns, int64_t period_ns, int max_backlog, int64_t& due_m
   return true;
 }
 
+/// The model on the monotonic clock: advanced in fixed steps of 1/inner_rate and a last
+/// partial one, so that a frame sent right after samples the model at the time it leaves.
+class ModelClock {
+ public:
+  ModelClock(SimulatedBase& sim, double inner_rate, int64_t start_mono_ns)
+      : sim_(sim),
+        dt_(1.0 / inner_rate),
+        dt_ns_(static_cast<int64_t>(1e9 * dt_)),
+        sim_mono_ns_(start_mono_ns) {}
+  /// Advances to t_mono_ns with the bridge state that held until then.
+  void advanceTo(int64_t t_mono_ns, const std::array<BridgeMode, 2>& mode,
+                 const Eigen::Vector2d& E) {
+    constexpr int kMaxCatchUpSteps = 100;  // after a stall, skip ahead rather than burst
+    int steps = 0;
+    while (sim_mono_ns_ + dt_ns_ <= t_mono_ns && steps < kMaxCatchUpSteps) {
+      sim_.step(mode, E, dt_);
+      sim_mono_ns_ += dt_ns_;
+      ++steps;
+    }
+    if (sim_mono_ns_ + dt_ns_ <= t_mono_ns) sim_mono_ns_ = t_mono_ns;  // stalled: skip ahead
+    if (t_mono_ns > sim_mono_ns_) {
+      sim_.step(mode, E, 1e-9 * static_cast<double>(t_mono_ns - sim_mono_ns_));
+      sim_mono_ns_ = t_mono_ns;
+    }
+  }
+
+ private:
+  SimulatedBase& sim_;
+  double dt_;
+  int64_t dt_ns_;
+  int64_t sim_mono_ns_;
+};
+
+/// One feedback frame per controller with the model's ticks and currents now.
+void sendFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
+                  const SimulatedBase& sim) {
+  const auto ticks = sim.encoderTicks();
+  const Eigen::Vector2d current = sim.currents();
+  for (int i = 0; i < 2; ++i) {
+    CanFrame out;
+    if (protocol::encodeFeedback(ctl[i].nodeId(), ctl[i].feedback(ticks[i], current(i)), out) ==
+            protocol::CodecStatus::ok &&
+        can.send(out) == SendResult::sent) {
+      ctl[i].feedbackSent();
+    }
+  }
+}
+
+void sendHeartbeats(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
+                    double supply_voltage) {
+  for (SimulatedMotorController& c : ctl) {
+    CanFrame out;
+    if (protocol::encodeHeartbeat(c.nodeId(), c.takeHeartbeat(supply_voltage), out) ==
+        protocol::CodecStatus::ok) {
+      can.send(out);
+    }
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,35 +190,17 @@ int main(int argc, char** argv) {
   GroundTruthPublisher truth(nh, cfg);
 
   SimulatedBase sim(robot, counts_per_rev);
-  const double dt = 1.0 / cfg.inner_rate;
-  const int64_t dt_ns = static_cast<int64_t>(1e9 * dt);
   const int64_t feedback_ns = static_cast<int64_t>(1e9 / cfg.feedback_rate);
   const int64_t heartbeat_ns = static_cast<int64_t>(1e9 / cfg.heartbeat_rate);
   const int64_t truth_ns = static_cast<int64_t>(1e9 / cfg.ground_truth_rate);
-  constexpr int kMaxCatchUpSteps = 100;    // after a stall, skip ahead rather than burst
   constexpr int kMaxFeedbackBacklog = 10;  // [periods] feedback frames owed before rescheduling
 
   const int64_t start_mono_ns = monotonicNs();
-  int64_t sim_mono_ns = start_mono_ns, next_feedback_mono_ns = start_mono_ns,
-          next_heartbeat_mono_ns = start_mono_ns, next_truth_mono_ns = start_mono_ns;
+  ModelClock clock(sim, cfg.inner_rate, start_mono_ns);
+  int64_t next_feedback_mono_ns = start_mono_ns, next_heartbeat_mono_ns = start_mono_ns,
+          next_truth_mono_ns = start_mono_ns;
   std::array<BridgeMode, 2> mode{{BridgeMode::brake, BridgeMode::brake}};
   Eigen::Vector2d E = Eigen::Vector2d::Zero();
-
-  // Advances the model to t_mono_ns in fixed steps of 1/inner_rate and a last partial one, so
-  // that a frame sent right after samples the model at the time it leaves.
-  auto advance = [&](int64_t t_mono_ns) {
-    int steps = 0;
-    while (sim_mono_ns + dt_ns <= t_mono_ns && steps < kMaxCatchUpSteps) {
-      sim.step(mode, E, dt);
-      sim_mono_ns += dt_ns;
-      ++steps;
-    }
-    if (sim_mono_ns + dt_ns <= t_mono_ns) sim_mono_ns = t_mono_ns;  // stalled: skip ahead
-    if (t_mono_ns > sim_mono_ns) {
-      sim.step(mode, E, 1e-9 * static_cast<double>(t_mono_ns - sim_mono_ns));
-      sim_mono_ns = t_mono_ns;
-    }
-  };
 
   while (ros::ok()) {
     // Sleep until a command frame arrives or the next event is due: a feedback, heartbeat or
@@ -182,7 +223,7 @@ int main(int argc, char** argv) {
       nanosleep(&timeout, nullptr);
     }
     const int64_t now_mono_ns = monotonicNs();
-    advance(now_mono_ns);  // with the bridge state that held until now
+    clock.advanceTo(now_mono_ns, mode, E);  // with the bridge state that held until now
 
     // Commands, then the bridges from now on.
     if (!can.status().sendable() && can.checkLink() == LinkState::up) can.recover();
@@ -202,26 +243,11 @@ int main(int argc, char** argv) {
 
     // Feedback (keeping the average rate through short stalls) and heartbeat frames.
     if (due(now_mono_ns, feedback_ns, kMaxFeedbackBacklog, next_feedback_mono_ns)) {
-      advance(monotonicNs());  // sample as late as possible: the kernel stamps the send
-      const auto ticks = sim.encoderTicks();
-      const Eigen::Vector2d current = sim.currents();
-      for (int i = 0; i < 2; ++i) {
-        CanFrame out;
-        if (protocol::encodeFeedback(ctl[i].nodeId(), ctl[i].feedback(ticks[i], current(i)), out) ==
-                protocol::CodecStatus::ok &&
-            can.send(out) == SendResult::sent) {
-          ctl[i].feedbackSent();
-        }
-      }
+      clock.advanceTo(monotonicNs(), mode, E);  // sample late: the kernel stamps the send
+      sendFeedback(can, ctl, sim);
     }
     if (due(now_mono_ns, heartbeat_ns, 0, next_heartbeat_mono_ns)) {
-      for (SimulatedMotorController& c : ctl) {
-        CanFrame out;
-        if (protocol::encodeHeartbeat(c.nodeId(), c.takeHeartbeat(robot.supply_voltage), out) ==
-            protocol::CodecStatus::ok) {
-          can.send(out);
-        }
-      }
+      sendHeartbeats(can, ctl, robot.supply_voltage);
     }
     if (due(now_mono_ns, truth_ns, 0, next_truth_mono_ns)) truth.publish(sim.state());
   }

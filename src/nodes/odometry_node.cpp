@@ -171,9 +171,9 @@ int main(int argc, char** argv) {
   ros::Subscriber sub = nh.subscribe<WheelStates>(
       "wheel_states", 100,
       [&](const WheelStates::ConstPtr& m) {
-        const int64_t stamp_ns = static_cast<int64_t>(m->header.stamp.toNSec());
+        const int64_t stamp_real_ns = static_cast<int64_t>(m->header.stamp.toNSec());
         const Eigen::Vector2d phi(m->right.position, m->left.position);
-        if (feed.add(odometry, phi, stamp_ns, m->right.baseline || m->left.baseline) ==
+        if (feed.add(odometry, phi, stamp_real_ns, m->right.baseline || m->left.baseline) ==
             OdometryStatus::kNonFiniteInput) {
           ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
           return;

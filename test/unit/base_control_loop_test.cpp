@@ -97,7 +97,7 @@ TEST(BaseControlLoop, FreshCommandRampsAtTheAccelerationLimit) {
     EXPECT_EQ(out.V_ref(1), 0.0);
     EXPECT_EQ(out.state, BaseControlState::driving);
     EXPECT_TRUE(out.enable);
-    EXPECT_FALSE(out.brake);
+    EXPECT_FALSE(out.brake[0] || out.brake[1]);
     EXPECT_FALSE(out.timed_out);
     // W_ref = ᵂT_V·V_ref: both wheels v/r = 0.008·k/0.05 = 0.16·k rad/s.
     EXPECT_NEAR(out.controller.W_ref(0), 0.16 * k, kMachineTol);
@@ -209,7 +209,7 @@ TEST(BaseControlLoop, LostControllerCoastsThenRestartsFromRest) {
   EXPECT_EQ(out.state, BaseControlState::offline);
   EXPECT_TRUE(out.events.went_offline);
   EXPECT_FALSE(out.enable);
-  EXPECT_FALSE(out.brake);
+  EXPECT_FALSE(out.brake[0] || out.brake[1]);
   EXPECT_TRUE(out.E.isZero());
   EXPECT_TRUE(out.V_ref.isZero());
   out = loop.step(in);

@@ -8,6 +8,7 @@
 #include <cmath>
 #include <limits>
 
+#include "diff_drive_can/wheel_angle_feed.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -367,4 +368,29 @@ TEST(Odometry, RepeatedBaselineDoesNotInflateTheCovariance) {
   const double var_theta = thrice.poseCovariance()(2, 2);
   thrice.setBaseline(6 * kMs);
   EXPECT_NEAR(thrice.poseCovariance()(2, 2), 1.5 * var_theta, 1e-12 * var_theta);
+}
+
+TEST(WheelAngleFeed, IncrementsOfAbsoluteAnglesBaselinesAndSkippedNaN) {
+  // r = 0.05 m: both wheels turning 2 rad per sample move the robot 0.05·2 = 0.1 m per sample.
+  Odometry odometry(params());
+  WheelAngleFeed feed;
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(100.0, 100.0), 0, false),
+            OdometryStatus::kBaselineSet);  // the first sample is a baseline even unflagged
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(102.0, 102.0), 10 * kMs, false),
+            OdometryStatus::kUpdated);
+  EXPECT_NEAR(odometry.x(), 0.1, kPoseTol);
+  // A NaN sample is skipped: the next one integrates from 102 rad, so 104 adds 0.1 m.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(nan, 103.0), 20 * kMs, false),
+            OdometryStatus::kNonFiniteInput);
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(104.0, 104.0), 30 * kMs, false),
+            OdometryStatus::kUpdated);
+  EXPECT_NEAR(odometry.x(), 0.2, kPoseTol);
+  // A restart to 0 rad flagged baseline: no jump of −104 rad·r, the pose stays.
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(0.0, 0.0), 40 * kMs, true),
+            OdometryStatus::kBaselineSet);
+  EXPECT_NEAR(odometry.x(), 0.2, kPoseTol);
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(2.0, 2.0), 50 * kMs, false),
+            OdometryStatus::kUpdated);
+  EXPECT_NEAR(odometry.x(), 0.3, kPoseTol);
 }
