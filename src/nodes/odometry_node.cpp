@@ -2,9 +2,10 @@
 // nav_msgs/Odometry on `odom`, tf odom→base_footprint (the URDF's root; switchable) and
 // sensor_msgs/JointState of the two wheel joints (and a trail of poses on `odom_path` for rviz).
 // Everything is stamped with the encoder sample's kernel receive time, never this node's clock; a
-// tf is never sent twice with one stamp. The first sample after start, or after a controller
-// returns, only sets the baseline. `reset_odometry` (std_srvs/Empty) sets the pose to zero at the
-// next sample, inside the callback thread that integrates (single-threaded spinner).
+// tf is never sent twice with one stamp. The first sample, and a sample flagged `baseline` (a
+// controller restarted or its heartbeats lapsed), only set the baseline (WheelAngleFeed).
+// `reset_odometry` (std_srvs/Empty) sets the pose to zero at the next sample, inside the
+// callback thread that integrates (single-threaded spinner).
 #include <diff_drive_can/WheelStates.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
