@@ -42,12 +42,12 @@ const char* toString(FeedbackVerdict verdict);
 struct FeedbackReference {
   int32_t ticks = 0;
   uint8_t counter = 0;
-  int64_t stamp_ns = 0;  ///< kernel receive stamp [ns, realtime]
+  int64_t stamp_real_ns = 0;  ///< kernel receive stamp [ns, realtime]
 };
 
-/// Judges `sample`, received at stamp_ns [ns, realtime], against `reference`.
+/// Judges `sample`, received at stamp_real_ns [ns, realtime], against `reference`.
 FeedbackVerdict checkFeedback(const FeedbackReference& reference,
-                              const protocol::EncoderFeedback& sample, int64_t stamp_ns,
+                              const protocol::EncoderFeedback& sample, int64_t stamp_real_ns,
                               const FeedbackPlausibilityLimits& limits);
 
 /// No-load speed of a wheel's motor at voltage E [V], wheel side [rad/s]: at rest of load

@@ -110,15 +110,15 @@ bool MotorDriver::open() {
 
 bool MotorDriver::recover() { return can_.recover(); }
 
-int MotorDriver::processIncoming(int64_t now_ns) {
+int MotorDriver::processIncoming(int64_t now_real_ns) {
   int frames = 0;
   while (frames < config_.max_frames_per_call) {
     CanFrame frame;
-    int64_t stamp_ns = 0;
-    const ReceiveResult r = can_.receive(frame, stamp_ns);
+    int64_t stamp_real_ns = 0;
+    const ReceiveResult r = can_.receive(frame, stamp_real_ns);
     if (r == ReceiveResult::frame) {
       ++frames;
-      handleFrame(frame, stamp_ns);
+      handleFrame(frame, stamp_real_ns);
     } else if (r == ReceiveResult::error_frame) {
       ++frames;
     } else {
@@ -133,11 +133,11 @@ int MotorDriver::processIncoming(int64_t now_ns) {
   } wheels[2] = {{right_, right_was_online_, right_rebaseline_},
                  {left_, left_was_online_, left_rebaseline_}};
   for (auto& w : wheels) {
-    const bool online = w.wheel.online(now_ns);
+    const bool online = w.wheel.online(now_real_ns);
     if (w.was_online && !online) ++w.wheel.offline_events;
     // Without heartbeats and without a rate bound the controller may have restarted its
     // count unseen: rebaseline. With the bound, the step over the gap tells (handleFeedback).
-    if (!w.wheel.heartbeatFresh(now_ns) && !(limits_.max_ticks_per_second > 0.0)) {
+    if (!w.wheel.heartbeatFresh(now_real_ns) && !(limits_.max_ticks_per_second > 0.0)) {
       w.rebaseline = true;
     }
     w.was_online = online;
@@ -145,7 +145,7 @@ int MotorDriver::processIncoming(int64_t now_ns) {
   return frames;
 }
 
-void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
+void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_real_ns) {
   protocol::FrameType type;
   uint8_t node = 0;
   if (protocol::parseFrameId(frame.id, type, node) != protocol::CodecStatus::ok) {
@@ -162,22 +162,22 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_ns) {
   switch (type) {
     case protocol::FrameType::feedback:
       handleFeedback(wheel, rebaseline, is_right ? right_candidate_ : left_candidate_,
-                     is_right ? right_candidate_run_ : left_candidate_run_, frame, stamp_ns);
+                     is_right ? right_candidate_run_ : left_candidate_run_, frame, stamp_real_ns);
       break;
     case protocol::FrameType::heartbeat:
-      handleHeartbeat(wheel, rebaseline, frame, stamp_ns);
+      handleHeartbeat(wheel, rebaseline, frame, stamp_real_ns);
       break;
     case protocol::FrameType::command:
       ++status_.foreign_command_frames;  // our own frames are not looped back to us
       status_.last_foreign_command_id = frame.id;
-      status_.last_foreign_command_ns = stamp_ns;
+      status_.last_foreign_command_real_ns = stamp_real_ns;
       break;
   }
 }
 
 void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
                                  FeedbackReference& candidate, int& candidate_run,
-                                 const CanFrame& frame, int64_t stamp_ns) {
+                                 const CanFrame& frame, int64_t stamp_real_ns) {
   protocol::EncoderFeedback feedback;
   if (protocol::decodeFeedback(frame, wheel.node_id, feedback) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -186,11 +186,11 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
   }
   ++wheel.feedback_frames;
   const bool rate_checked = limits_.max_ticks_per_second > 0.0;
-  const FeedbackReference sample{feedback.ticks, feedback.counter, stamp_ns};
+  const FeedbackReference sample{feedback.ticks, feedback.counter, stamp_real_ns};
   bool baseline = !wheel.has_sample || rebaseline;
   if (!baseline) {
-    const FeedbackReference last{wheel.ticks, wheel.counter, wheel.stamp_ns};
-    const FeedbackVerdict verdict = checkFeedback(last, feedback, stamp_ns, limits_);
+    const FeedbackReference last{wheel.ticks, wheel.counter, wheel.stamp_real_ns};
+    const FeedbackVerdict verdict = checkFeedback(last, feedback, stamp_real_ns, limits_);
     if (verdict == FeedbackVerdict::duplicate) {
       ++wheel.duplicate_feedback_frames;
       return;
@@ -208,7 +208,7 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
       wheel.last_rejection = verdict;
       const bool follows =
           candidate_run > 0 &&
-          checkFeedback(candidate, feedback, stamp_ns, limits_) == FeedbackVerdict::plausible;
+          checkFeedback(candidate, feedback, stamp_real_ns, limits_) == FeedbackVerdict::plausible;
       candidate_run = follows ? candidate_run + 1 : 1;
       candidate = sample;
       if (++wheel.rejected_run >= config_.implausible_run && !wheel.implausible) {
@@ -221,7 +221,7 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
   }
   // Without a rate bound a sample without a fresh heartbeat is a baseline, and so is the
   // next one (the controller may restart unseen); with the bound, the step judged it.
-  const bool heartbeat_fresh = wheel.heartbeatFresh(stamp_ns);
+  const bool heartbeat_fresh = wheel.heartbeatFresh(stamp_real_ns);
   if (!rate_checked && !heartbeat_fresh) baseline = true;
   rebaseline = !rate_checked && !heartbeat_fresh;
   wheel.rejected_run = 0;
@@ -232,11 +232,11 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
     wheel.has_previous = false;
     ++wheel.baselines;
   } else {
-    if (stamp_ns - wheel.stamp_ns <= limits_.counter_window_ns) {
+    if (stamp_real_ns - wheel.stamp_real_ns <= limits_.counter_window_ns) {
       wheel.lost_feedback_frames += protocol::counterGap(feedback.counter, wheel.counter);
     }
     wheel.previous_position_ticks = wheel.position_ticks;
-    wheel.previous_stamp_ns = wheel.stamp_ns;
+    wheel.previous_stamp_real_ns = wheel.stamp_real_ns;
     wheel.has_previous = true;
     wheel.position_ticks += protocol::tickDelta(feedback.ticks, wheel.ticks);
   }
@@ -246,12 +246,12 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
   wheel.current = feedback.current;
   wheel.status = feedback.status;
   wheel.counter = feedback.counter;
-  wheel.stamp_ns = stamp_ns;
+  wheel.stamp_real_ns = stamp_real_ns;
   ++wheel.sequence;
 }
 
 void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                                  int64_t stamp_ns) {
+                                  int64_t stamp_real_ns) {
   protocol::Heartbeat heartbeat;
   if (protocol::decodeHeartbeat(frame, wheel.node_id, heartbeat) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -261,14 +261,14 @@ void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, co
   ++wheel.heartbeat_frames;
   wheel.has_heartbeat = true;
   wheel.heartbeat = heartbeat;
-  wheel.heartbeat_stamp_ns = stamp_ns;
+  wheel.heartbeat_stamp_real_ns = stamp_real_ns;
   // A controller that (re)boots restarts its encoder count.
   if (heartbeat.state == protocol::ControllerState::boot) rebaseline = true;
 }
 
 CommandSendResult MotorDriver::sendVoltages(double e_right_V, double e_left_V, bool enable,
-                                            int64_t now_ns) {
-  status_.last_command_ns = now_ns;
+                                            int64_t now_real_ns) {
+  status_.last_command_real_ns = now_real_ns;
   CommandSendResult result;
   CanFrame right_frame, left_frame;
   protocol::VoltageCommand command;
@@ -298,9 +298,9 @@ SendResult MotorDriver::sendCommand(uint8_t& counter, const CanFrame& frame) {
   return r;
 }
 
-bool MotorDriver::busConflict(int64_t now_ns) const {
-  return status_.foreign_command_frames > 0 &&
-         now_ns - status_.last_foreign_command_ns <= secondsToNs(config_.bus_conflict_clear_time);
+bool MotorDriver::busConflict(int64_t now_real_ns) const {
+  return status_.foreign_command_frames > 0 && now_real_ns - status_.last_foreign_command_real_ns <=
+                                                   secondsToNs(config_.bus_conflict_clear_time);
 }
 
 MotorDriverStatus MotorDriver::status() const {

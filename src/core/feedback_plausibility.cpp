@@ -47,9 +47,9 @@ double maxPlausibleTickStep(const FeedbackPlausibilityLimits& limits, double dt_
 }
 
 FeedbackVerdict checkFeedback(const FeedbackReference& reference,
-                              const protocol::EncoderFeedback& sample, int64_t stamp_ns,
+                              const protocol::EncoderFeedback& sample, int64_t stamp_real_ns,
                               const FeedbackPlausibilityLimits& limits) {
-  const int64_t dt_ns = stamp_ns - reference.stamp_ns;
+  const int64_t dt_ns = stamp_real_ns - reference.stamp_real_ns;
   const int32_t step = protocol::tickDelta(sample.ticks, reference.ticks);
   if (dt_ns <= limits.counter_window_ns) {
     const uint8_t advance = static_cast<uint8_t>(sample.counter - reference.counter);

@@ -93,7 +93,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
               "a rejected sample changed the wheel state");
       }
       if (b.sequence != a.sequence && !b.baseline && b.has_previous) {
-        const double dt_s = 1e-9 * static_cast<double>(b.stamp_ns - b.previous_stamp_ns);
+        const double dt_s = 1e-9 * static_cast<double>(b.stamp_real_ns - b.previous_stamp_real_ns);
         check(dt_s > 0, "accepted sample with a stamp not advancing");
         check(std::abs(static_cast<double>(b.position_ticks - b.previous_position_ticks)) <=
                   maxPlausibleTickStep(limits, dt_s),
