@@ -8,11 +8,13 @@
   <arg name="urdf" default="$(find diff_drive_can)/urdf/diff_drive_can.urdf"/>
   <arg name="enable_odom_tf" default="true"/>
   <arg name="tf_prefix" default=""/>
+  <arg name="identified" default=""/>  <!-- a YAML file with the identified: block of `identify` -->
   <arg name="robot_state_publisher" default="true"/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(arg urdf)"/>
     <rosparam command="load" file="$(arg robot_model)" ns="robot_model"/>
+    <rosparam if="$(eval identified != '')" command="load" file="$(arg identified)" ns="robot_model"/>
     <rosparam command="load" file="$(find diff_drive_can)/config/can.yaml"/>
     <rosparam command="load" file="$(find diff_drive_can)/config/drive.yaml"/>
     <param name="can/interface" value="$(arg can_interface)"/>

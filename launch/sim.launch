@@ -6,6 +6,7 @@
   <arg name="ns" default="/"/>
   <arg name="can_interface" default="vcan0"/>
   <arg name="tf_prefix" default=""/>
+  <arg name="identified" default=""/>  <!-- a YAML file with the identified: block of `identify` -->
   <arg name="ground_truth_tf" default="false"/>
   <arg name="robot_state_publisher" default="true"/>
   <arg name="feedback_rate" default="200"/>
@@ -15,6 +16,7 @@
     <arg name="ns" value="$(arg ns)"/>
     <arg name="can_interface" value="$(arg can_interface)"/>
     <arg name="tf_prefix" value="$(arg tf_prefix)"/>
+    <arg name="identified" value="$(arg identified)"/>
     <arg name="robot_state_publisher" value="$(arg robot_state_publisher)"/>
   </include>
   <group ns="$(arg ns)">

@@ -141,4 +141,20 @@ IdentificationResult identify(const std::vector<EncoderSample>& encoders,
                               const std::vector<VoltageSample>& voltages,
                               const RobotParameters& prior, const IdentificationParameters& params);
 
+/// The YAML fragment base_controller loads (robot_model/identified), with where it came from
+/// and how well it fits in comments:
+///   # identified by `identify` on <date> from <bag> ...
+///   identified:
+///     M_V: [M11, M12, M12, M22]   # row-major [kg, kg·m; kg·m, kg·m²]
+///     B_V: [B11, B12, B12, B22]   # row-major [N·s/m, N·s; N·s, N·m·s/rad]
+std::string identifiedYaml(const IdentificationResult& r, const std::string& date,
+                           const std::string& source);
+
+/// robot_model/identified/M_V and B_V (4 numbers each, row-major) → M_V, B_V; one message per
+/// problem (count, not finite, not symmetric, not positive definite) naming the key.
+std::vector<std::string> identifiedDynamics(const std::vector<double>& M_list,
+                                            const std::vector<double>& B_list, Eigen::Matrix2d& M_V,
+                                            Eigen::Matrix2d& B_V,
+                                            const std::string& prefix = "identified/");
+
 }  // namespace diff_drive_can

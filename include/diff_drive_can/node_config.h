@@ -29,6 +29,11 @@ bool readPositive(const ros::NodeHandle& nh, const std::string& name, double def
 /// robot_model/* → RobotParameters, validated. False (after ROS_FATAL per error) when invalid.
 bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p);
 
+/// robot_model/identified/M_V and B_V (optional, the `identified:` block `identify` writes):
+/// present = false when absent. False (after ROS_FATAL per problem) when present but invalid.
+bool loadIdentifiedDynamics(const ros::NodeHandle& nh, bool& present, Eigen::Matrix2d& M_V,
+                            Eigen::Matrix2d& B_V);
+
 /// encoder/counts_per_revolution (counts per MOTOR revolution, > 0).
 bool loadEncoder(const ros::NodeHandle& nh, double& counts_per_rev);
 

@@ -65,6 +65,10 @@ class WheelSpeedController {
   /// E_ff = [(ᵂT_V)ᵀ·ρ·K_W]⁻¹·(M_V·V'_ref + B_V·V_ref) [V] (unsaturated).
   Eigen::Vector2d feedForward(const Eigen::Vector2d& V_ref, const Eigen::Vector2d& V_dot_ref) const;
 
+  /// Replaces the feed-forward's M_V and B_V (those computed from robot_model) with identified
+  /// ones (identification.h). @pre both symmetric positive definite (checked at start-up).
+  void setDynamics(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V);
+
   /// Zeroes both integrators (e.g. when the motors were disabled or the robot e-stopped).
   void reset();
   const Eigen::Vector2d& integrator() const { return integrator_; }  ///< [V]

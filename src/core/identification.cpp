@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 
 #include "diff_drive_can/diff_drive_kinematics.h"
@@ -286,6 +287,61 @@ IdentificationResult identify(const std::vector<EncoderSample>& encoders,
                                            samples, n_fit, n, clipped);
   }
   return result;
+}
+
+std::string identifiedYaml(const IdentificationResult& r, const std::string& date,
+                           const std::string& source) {
+  const LeastSquaresResult& f = r.fit;
+  std::ostringstream y;
+  y << std::setprecision(4);
+  y << "# M_V and B_V identified by `identify` on " << date << "\n"
+    << "# from " << source << ": " << r.fit_samples << " samples fitted (" << r.fit_begin << " .. "
+    << r.fit_end << " s), " << r.validation_samples << " held out (.. " << r.validation_end
+    << " s)\n"
+    << "# fit of tau_V: R2 = " << f.tau_fit.r_squared(0) << " (f_L), " << f.tau_fit.r_squared(1)
+    << " (tau_theta); residual RMS = " << f.tau_fit.rms(0) << " N, " << f.tau_fit.rms(1)
+    << " N*m; condition number " << f.condition_number << "\n";
+  if (!r.validation.t.empty()) {
+    const ChannelFit& v = r.validation.fit;
+    y << "# validation (simulated V vs measured): R2 = " << v.r_squared(0) << " (v), "
+      << v.r_squared(1) << " (omega); RMS = " << v.rms(0) << " m/s, " << v.rms(1) << " rad/s\n";
+  }
+  y << std::setprecision(6);
+  y << "# P = [M11 M12 M22 B11 B12 B22] = [" << f.P(0) << ", " << f.P(1) << ", " << f.P(2) << ", "
+    << f.P(3) << ", " << f.P(4) << ", " << f.P(5) << "]\n"
+    << "#  +- [" << f.P_std(0) << ", " << f.P_std(1) << ", " << f.P_std(2) << ", " << f.P_std(3)
+    << ", " << f.P_std(4) << ", " << f.P_std(5) << "] (1 sigma, white residuals)\n"
+    << "identified:\n"
+    << "  M_V: [" << f.M_V(0, 0) << ", " << f.M_V(0, 1) << ", " << f.M_V(1, 0) << ", "
+    << f.M_V(1, 1) << "]   # row-major [kg, kg*m; kg*m, kg*m^2]\n"
+    << "  B_V: [" << f.B_V(0, 0) << ", " << f.B_V(0, 1) << ", " << f.B_V(1, 0) << ", "
+    << f.B_V(1, 1) << "]   # row-major [N*s/m, N*s; N*s, N*m*s/rad]\n";
+  return y.str();
+}
+
+std::vector<std::string> identifiedDynamics(const std::vector<double>& M_list,
+                                            const std::vector<double>& B_list, Eigen::Matrix2d& M,
+                                            Eigen::Matrix2d& B, const std::string& prefix) {
+  std::vector<std::string> errors;
+  auto read = [&](const std::vector<double>& list, const char* key, Eigen::Matrix2d& A) {
+    const std::string name = prefix + key;
+    if (list.size() != 4) {
+      errors.push_back(name + " has " + std::to_string(list.size()) +
+                       " numbers; it needs 4 (row-major 2x2)");
+      return;
+    }
+    A << list[0], list[1], list[2], list[3];
+    if (!A.allFinite()) {
+      errors.push_back(name + " is not finite");
+    } else if (std::abs(A(0, 1) - A(1, 0)) > 1e-9 * A.cwiseAbs().maxCoeff()) {
+      errors.push_back(name + " is not symmetric");
+    } else if (!symmetricPositiveDefinite(A)) {
+      errors.push_back(name + " is not positive definite");
+    }
+  };
+  read(M_list, "M_V", M);
+  read(B_list, "B_V", B);
+  return errors;
 }
 
 }  // namespace diff_drive_can

@@ -54,6 +54,11 @@ Eigen::Vector2d WheelSpeedController::feedForward(const Eigen::Vector2d& V_ref,
   return E_from_tau_ * (M_V_ * V_dot_ref + B_V_ * V_ref);  // τ_V = M_V·V' + B_V·V
 }
 
+void WheelSpeedController::setDynamics(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V) {
+  M_V_ = M_V;
+  B_V_ = B_V;
+}
+
 void WheelSpeedController::reset() { integrator_.setZero(); }
 
 WheelSpeedControllerOutput WheelSpeedController::update(const Eigen::Vector2d& V_ref,

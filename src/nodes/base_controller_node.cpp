@@ -66,6 +66,9 @@ int main(int argc, char** argv) {
   bool ok = loadRobotModel(nh, robot);
   ok = loadCanLink(nh, link, counts_per_rev) && ok;
   ok = loadDriveGeometry(nh, drive) && ok;
+  bool identified = false;
+  Eigen::Matrix2d M_identified, B_identified;
+  ok = loadIdentifiedDynamics(nh, identified, M_identified, B_identified) && ok;
   double control_rate = 0, cmd_vel_timeout = 0, window = 0, standstill_speed = 0;
   ok = readPositive(pnh, "control_rate", 100.0, control_rate) && ok;
   ok = readPositive(pnh, "cmd_vel_timeout", 0.5, cmd_vel_timeout, true) && ok;
@@ -106,6 +109,7 @@ int main(int argc, char** argv) {
   Odometry measured(measured_params);  // W_meas over `window`, from kernel-stamped samples
   TwistLimiter limiter(limits);
   WheelSpeedController controller(control_model, pi);
+  if (identified) controller.setDynamics(M_identified, B_identified);  // robot_model/identified
   MotorDriver driver(link);
   if (!driver.open()) {
     for (const auto& e : driver.configErrors()) ROS_FATAL("base_controller: %s", e.c_str());

@@ -3,6 +3,8 @@
 
 #include <cmath>
 
+#include "diff_drive_can/identification.h"
+
 namespace diff_drive_can {
 
 bool readPositive(const ros::NodeHandle& nh, const std::string& name, double default_value,
@@ -36,6 +38,32 @@ bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p) {
   const auto errors = p.validate();
   for (const std::string& e : errors) ROS_FATAL_STREAM("invalid robot model parameter " << e);
   return parse_ok && errors.empty();
+}
+
+bool loadIdentifiedDynamics(const ros::NodeHandle& nh, bool& present, Eigen::Matrix2d& M_V,
+                            Eigen::Matrix2d& B_V) {
+  const ros::NodeHandle model(nh, "robot_model");
+  present = model.hasParam("identified");
+  if (!present) {
+    ROS_INFO_STREAM(model.resolveName("identified") << ": absent, M_V and B_V from robot_model");
+    return true;
+  }
+  std::vector<double> M_list, B_list;
+  if (!model.getParam("identified/M_V", M_list) || !model.getParam("identified/B_V", B_list)) {
+    ROS_FATAL_STREAM(model.resolveName("identified")
+                     << " needs M_V and B_V, each a list of 4 numbers (row-major)");
+    return false;
+  }
+  const auto errors =
+      identifiedDynamics(M_list, B_list, M_V, B_V, model.resolveName("identified") + "/");
+  for (const std::string& e : errors) ROS_FATAL_STREAM("invalid identified model: " << e);
+  if (!errors.empty()) return false;
+  ROS_INFO_STREAM(model.resolveName("identified")
+                  << "/M_V = [" << M_V(0, 0) << ", " << M_V(0, 1) << ", " << M_V(1, 0) << ", "
+                  << M_V(1, 1) << "], B_V = [" << B_V(0, 0) << ", " << B_V(0, 1) << ", "
+                  << B_V(1, 0) << ", " << B_V(1, 1)
+                  << "]: these override the M_V, B_V computed from robot_model");
+  return true;
 }
 
 bool loadEncoder(const ros::NodeHandle& nh, double& counts_per_rev) {

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <sstream>
 
 #include "diff_drive_can/excitation.h"
 #include "diff_drive_can/recursive_least_squares.h"
@@ -323,4 +324,43 @@ TEST(RecursiveLeastSquares, ConvergesAndTracksAPayloadChange) {
   EXPECT_GT(C.diagonal().minCoeff(), 0.0);
   std::cout << "RLS after B: " << rls.parameters().transpose() << ", true M11 " << M_V(b)(0, 0)
             << "\n";
+}
+
+TEST(Identification, YamlFragmentRoundTripsThroughTheLoader) {
+  // identifiedYaml's numbers, read back by identifiedDynamics, are the fit's M_V and B_V.
+  const RobotParameters truth = asymmetricRobot();
+  const Recording rec = excitedRun(truth);
+  const IdentificationResult r =
+      identify(rec.encoders, rec.voltages, truth, IdentificationParameters());
+  ASSERT_EQ(r.fit.status, IdentificationStatus::ok);
+  const std::string yaml = identifiedYaml(r, "2026-12-15", "run.bag");
+  EXPECT_NE(yaml.find("identified:\n  M_V: ["), std::string::npos) << yaml;
+  EXPECT_NE(yaml.find("# from run.bag"), std::string::npos) << yaml;
+  auto list = [&](const std::string& key) {
+    std::vector<double> values;
+    std::istringstream in(yaml.substr(yaml.find(key + ": [") + key.size() + 3));
+    for (int i = 0; i < 4; ++i) {
+      double x;
+      char sep;
+      in >> x >> sep;
+      values.push_back(x);
+    }
+    return values;
+  };
+  Eigen::Matrix2d M, B;
+  EXPECT_TRUE(identifiedDynamics(list("M_V"), list("B_V"), M, B).empty());
+  EXPECT_TRUE(M.isApprox(r.fit.M_V, 1e-5));
+  EXPECT_TRUE(B.isApprox(r.fit.B_V, 1e-5));
+}
+
+TEST(Identification, LoaderRefusesWhatIsNotAPhysicalModel) {
+  Eigen::Matrix2d M, B;
+  const auto e = identifiedDynamics({8.2, 0, 0.172}, {67.7, 1, 0, 1.5}, M, B);
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_NE(e[0].find("identified/M_V has 3 numbers"), std::string::npos);
+  EXPECT_NE(e[1].find("identified/B_V is not symmetric"), std::string::npos);
+  const auto f = identifiedDynamics({8.2, 0, 0, -0.1}, {67.7, 0, 0, NAN}, M, B);
+  ASSERT_EQ(f.size(), 2u);
+  EXPECT_NE(f[0].find("M_V is not positive definite"), std::string::npos);
+  EXPECT_NE(f[1].find("B_V is not finite"), std::string::npos);
 }
