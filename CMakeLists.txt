@@ -9,7 +9,7 @@ endif()
 add_compile_options(-Wall -Wextra)
 
 set(ROS_DEPS roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs tf2 tf2_ros tf2_msgs
-             urdf diagnostic_updater diagnostic_msgs message_generation)
+             urdf diagnostic_updater diagnostic_msgs message_generation rosbag)
 find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS})
 find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -69,6 +69,12 @@ foreach(src ${TOOL_SOURCES})
   target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_core)
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+
+# identify: reads a recorded run with the rosbag API; the math is the core's (identification.h).
+add_executable(identify src/tools/ros/identify.cpp)
+add_dependencies(identify ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(identify diff_drive_can_core ${catkin_LIBRARIES})
+install(TARGETS identify RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(TARGETS diff_drive_can_core diff_drive_can_socketcan
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

@@ -24,6 +24,7 @@
   <depend>urdf</depend>
   <depend>urdfdom</depend>
   <depend>diagnostic_updater</depend>
+  <depend>rosbag</depend>
   <depend>diagnostic_msgs</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>

@@ -1,0 +1,284 @@
+// identify: M_V and B_V of the robot from a recorded run (rosbag), with the identification
+// core (identification.h). Reads the wheel states (diff_drive_can/WheelStates) and the voltages
+// (diff_drive_can/WheelVoltages from `excite`, or the voltages base_controller sent,
+// diff_drive_can/ControllerState), prints the fit, writes the `identified:` YAML fragment and
+// the validation segment (CSV, and a PNG through plot_identification.py).
+#include <diff_drive_can/ControllerState.h>
+#include <diff_drive_can/WheelStates.h>
+#include <diff_drive_can/WheelVoltages.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <string>
+
+#include "diff_drive_can/identification.h"
+
+using namespace diff_drive_can;
+
+namespace {
+
+constexpr double kMaxWheelSkew =
+    0.002;  ///< [s] both wheels' samples closer than this are one sample
+
+void usage() {
+  std::fprintf(
+      stderr,
+      "Usage: identify --bag RUN.bag --model robot.yaml [options]\n"
+      "  --output FILE         write the identified: YAML fragment (default: print only)\n"
+      "  --plot FILE.png       plot measured vs simulated V on the validation segment\n"
+      "  --csv FILE.csv        write that segment as t,v_meas,w_meas,v_sim,w_sim\n"
+      "  --delay auto|SECONDS  voltage latency: stamp to bridge (default auto: 0..20 ms,\n"
+      "                        the one with the smallest residual)\n"
+      "  --validation-fraction F   last part held out of the fit (default 0.25)\n"
+      "  --max-condition C     refuse above this condition number (default 100)\n"
+      "  --half-window S       Savitzky-Golay half window [s] (default 0.05)\n"
+      "Example:\n"
+      "  identify --bag /tmp/ident.bag --model config/robot.yaml --output identified.yaml \\\n"
+      "           --plot /tmp/ident.png\n"
+      "Exit: 0 identified, 1 usage or I/O error, 2 refused (ill-conditioned, ...).\n");
+}
+
+struct Run {
+  std::vector<EncoderSample> encoders;
+  std::vector<VoltageSample> voltages;
+  std::string voltage_source;
+  std::size_t skewed = 0, offline = 0;
+};
+
+bool readBag(const std::string& path, Run& run) {
+  rosbag::Bag bag;
+  try {
+    bag.open(path, rosbag::bagmode::Read);
+  } catch (const rosbag::BagException& e) {
+    std::fprintf(stderr, "identify: cannot open bag %s: %s\n", path.c_str(), e.what());
+    return false;
+  }
+  rosbag::View view(bag);
+  bool has_wheel_voltages = false;
+  for (const rosbag::ConnectionInfo* c : view.getConnections()) {
+    if (c->datatype == "diff_drive_can/WheelVoltages") has_wheel_voltages = true;
+  }
+  ros::Time t0;
+  auto seconds = [&](const ros::Time& t) {
+    if (t0.isZero()) t0 = t;
+    return (t - t0).toSec();
+  };
+  double last_t = -INFINITY;
+  for (const rosbag::MessageInstance& m : view) {
+    if (const auto s = m.instantiate<WheelStates>()) {
+      if (!s->right.online || !s->left.online) {
+        ++run.offline;
+        continue;
+      }
+      if (std::abs((s->right.stamp - s->left.stamp).toSec()) > kMaxWheelSkew) ++run.skewed;
+      // Both wheels' samples at the mean of their stamps (motor_sim and controllers sampled
+      // together send them back to back).
+      const ros::Time mid =
+          s->left.stamp + ros::Duration(0.5 * (s->right.stamp - s->left.stamp).toSec());
+      const double t = seconds(mid);
+      if (t <= last_t) continue;  // the same sample again
+      last_t = t;
+      run.encoders.push_back({t, Eigen::Vector2d(s->right.position, s->left.position)});
+    } else if (const auto v = m.instantiate<WheelVoltages>()) {
+      const ros::Time stamp = v->header.stamp.isZero() ? m.getTime() : v->header.stamp;
+      run.voltages.push_back({seconds(stamp), v->enable ? Eigen::Vector2d(v->right, v->left)
+                                                        : Eigen::Vector2d::Zero()});
+      run.voltage_source = m.getTopic() + " (WheelVoltages)";
+    } else if (const auto c = m.instantiate<ControllerState>()) {
+      if (has_wheel_voltages) continue;
+      run.voltages.push_back(
+          {seconds(c->header.stamp), c->enable ? Eigen::Vector2d(c->right_voltage, c->left_voltage)
+                                               : Eigen::Vector2d::Zero()});
+      run.voltage_source = m.getTopic() + " (ControllerState)";
+    }
+  }
+  // Stamps of different topics interleave in the bag: order both by their own stamps.
+  auto by_t = [](const auto& a, const auto& b) { return a.t < b.t; };
+  std::stable_sort(run.encoders.begin(), run.encoders.end(), by_t);
+  std::stable_sort(run.voltages.begin(), run.voltages.end(), by_t);
+  return true;
+}
+
+std::vector<VoltageSample> delayed(std::vector<VoltageSample> v, double delay) {
+  for (VoltageSample& s : v) s.t += delay;
+  return v;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string bag_path, model_path, output, plot, csv, delay_arg = "auto";
+  IdentificationParameters params;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string {
+      if (i + 1 >= argc) {
+        usage();
+        std::exit(1);
+      }
+      return argv[++i];
+    };
+    if (a == "--bag")
+      bag_path = value();
+    else if (a == "--model")
+      model_path = value();
+    else if (a == "--output")
+      output = value();
+    else if (a == "--plot")
+      plot = value();
+    else if (a == "--csv")
+      csv = value();
+    else if (a == "--delay")
+      delay_arg = value();
+    else if (a == "--validation-fraction")
+      params.validation_fraction = std::atof(value().c_str());
+    else if (a == "--max-condition")
+      params.max_condition_number = std::atof(value().c_str());
+    else if (a == "--half-window")
+      params.differentiator.half_window = std::atof(value().c_str());
+    else {
+      usage();
+      return 1;
+    }
+  }
+  if (bag_path.empty() || model_path.empty()) {
+    usage();
+    return 1;
+  }
+  for (const std::string& e : params.validate()) {
+    std::fprintf(stderr, "identify: %s\n", e.c_str());
+    return 1;
+  }
+  RobotParameters prior;
+  try {
+    prior = loadRobotParametersFromYaml(model_path);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "identify: %s\n", e.what());
+    return 1;
+  }
+  for (const std::string& e : prior.validate()) {
+    std::fprintf(stderr, "identify: %s: %s\n", model_path.c_str(), e.c_str());
+    return 1;
+  }
+  Run run;
+  if (!readBag(bag_path, run)) return 1;
+  std::printf("identify: %s: %zu wheel-state samples, %zu voltages from %s\n", bag_path.c_str(),
+              run.encoders.size(), run.voltages.size(), run.voltage_source.c_str());
+  if (run.offline > 0) std::printf("  %zu samples skipped: a controller offline\n", run.offline);
+  if (run.skewed > 0) {
+    std::printf("  %zu samples with the wheels' stamps > %.0f ms apart (taken at their mean)\n",
+                run.skewed, 1e3 * kMaxWheelSkew);
+  }
+  if (run.encoders.empty() || run.voltages.empty()) {
+    std::fprintf(stderr,
+                 "identify: the bag needs diff_drive_can/WheelStates and "
+                 "WheelVoltages or ControllerState messages\n");
+    return 1;
+  }
+
+  // Voltage latency: the stamp is taken before the frame leaves; the bridge applies it later.
+  double delay = 0.0;
+  if (delay_arg == "auto") {
+    constexpr double kMaxDelay = 0.020, kDelayStep = 0.0005;  // [s]
+    double best = INFINITY;
+    for (double d = 0.0; d <= kMaxDelay + 1e-12; d += kDelayStep) {
+      const IdentificationResult r =
+          identify(run.encoders, delayed(run.voltages, d), prior, params);
+      if (r.fit.status != IdentificationStatus::ok) continue;
+      const double cost = (Eigen::Vector2d::Ones() - r.fit.tau_fit.r_squared).sum();
+      if (cost < best) {
+        best = cost;
+        delay = d;
+      }
+    }
+    std::printf("  voltage latency (auto, smallest residual in 0..20 ms): %.1f ms\n", 1e3 * delay);
+  } else {
+    delay = std::atof(delay_arg.c_str());
+    std::printf("  voltage latency (given): %.1f ms\n", 1e3 * delay);
+  }
+  const std::vector<VoltageSample> voltages = delayed(run.voltages, delay);
+  const IdentificationResult r = identify(run.encoders, voltages, prior, params);
+  const LeastSquaresResult& f = r.fit;
+  std::printf("  fit: %zu samples (%.2f .. %.2f s), validation: %zu samples (.. %.2f s)\n",
+              r.fit_samples, r.fit_begin, r.fit_end, r.validation_samples, r.validation_end);
+  std::printf("  condition number of the scaled regressor: %.1f (limit %.0f)\n", f.condition_number,
+              params.max_condition_number);
+  if (f.status != IdentificationStatus::ok) {
+    std::fprintf(stderr, "identify: refused (%s): %s\n", toString(f.status), f.message.c_str());
+    return 2;
+  }
+  const Vector6d P_prior = parameterVector(M_V(prior), B_V(prior));
+  const char* names[6] = {"M11 [kg]",    "M12 [kg*m]", "M22 [kg*m^2]",
+                          "B11 [N*s/m]", "B12 [N*s]",  "B22 [N*m*s/rad]"};
+  std::printf("\n  %-16s %12s %12s %12s\n", "parameter", "identified", "+- 1 sigma", "robot.yaml");
+  for (int j = 0; j < 6; ++j) {
+    std::printf("  %-16s %12.5g %12.2g %12.5g\n", names[j], f.P(j), f.P_std(j), P_prior(j));
+  }
+  std::printf("\n  tau_V fit:   R2 = %.5f (f_L), %.5f (tau_theta); RMS = %.4g N, %.4g N*m\n",
+              f.tau_fit.r_squared(0), f.tau_fit.r_squared(1), f.tau_fit.rms(0), f.tau_fit.rms(1));
+  if (!r.validation.t.empty()) {
+    const ChannelFit& v = r.validation.fit;
+    std::printf("  validation:  R2 = %.5f (v), %.5f (omega); RMS = %.4g m/s, %.4g rad/s\n",
+                v.r_squared(0), v.r_squared(1), v.rms(0), v.rms(1));
+    // The prior model on the same segment, for comparison.
+    const ValidationResult p =
+        simulateValidation(M_V(prior), B_V(prior), voltageToTauV(prior),
+                           regressionSamples(run.encoders, voltages, prior, params), r.fit_samples,
+                           r.fit_samples + r.validation_samples, voltages);
+    std::printf("  robot.yaml:  R2 = %.5f (v), %.5f (omega); RMS = %.4g m/s, %.4g rad/s\n",
+                p.fit.r_squared(0), p.fit.r_squared(1), p.fit.rms(0), p.fit.rms(1));
+  }
+
+  char date[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
+  const std::string yaml = identifiedYaml(r, date, bag_path);
+  if (output.empty()) {
+    std::printf("\n%s", yaml.c_str());
+  } else {
+    std::ofstream out(output);
+    out << yaml;
+    if (!out) {
+      std::perror(("identify: " + output).c_str());
+      return 1;
+    }
+    std::printf("  wrote %s\n", output.c_str());
+  }
+  if (csv.empty() && !plot.empty()) csv = plot + ".csv";
+  if (!csv.empty()) {
+    std::ofstream out(csv);
+    out << "t,v_meas,w_meas,v_sim,w_sim\n";
+    for (std::size_t k = 0; k < r.validation.t.size(); ++k) {
+      out << r.validation.t[k] << "," << r.validation.V_measured[k](0) << ","
+          << r.validation.V_measured[k](1) << "," << r.validation.V_simulated[k](0) << ","
+          << r.validation.V_simulated[k](1) << "\n";
+    }
+    if (!out) {
+      std::perror(("identify: " + csv).c_str());
+      return 1;
+    }
+  }
+  if (!plot.empty()) {
+    // plot_identification.py sits next to this executable (devel and install space).
+    char self[4096] = {0};
+    const ssize_t n = readlink("/proc/self/exe", self, sizeof self - 1);
+    std::string dir = n > 0 ? std::string(self, static_cast<std::size_t>(n)) : std::string();
+    dir = dir.substr(0, dir.find_last_of('/') + 1);
+    const std::string cmd =
+        "/usr/bin/python3 '" + dir + "plot_identification.py' '" + csv + "' '" + plot + "'";
+    if (std::system(cmd.c_str()) != 0) {
+      std::fprintf(stderr, "identify: plotting failed: %s\n", cmd.c_str());
+      return 1;
+    }
+    std::printf("  wrote %s\n", plot.c_str());
+  }
+  return 0;
+}
