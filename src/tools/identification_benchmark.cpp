@@ -1,16 +1,18 @@
 // identification_benchmark: closing the loop on the simulated robot, ROS-free. The base
-// controller's loop (TwistLimiter → WheelSpeedController → SimulatedBase at 100 Hz, W_meas from
-// quantised encoder counts over 20 ms) drives a 15 s test profile three times: with robot.yaml's
-// own M_V, B_V (the simulated robot's true model), with M_V 50 % too large and B_V 50 % too
-// small, and with the M_V, B_V that identify() finds from a 40 s multi-sine run of the same
-// robot (excited and scaled with the wrong model). Prints the wheel-speed tracking error of
-// each, with the PI on and feed-forward only.
+// controller's loop (TwistLimiter → WheelSpeedController → SimulatedBase at 100 Hz; W_meas from
+// quantised encoder counts over 20 ms, its lag predicted as base_controller does) drives a 15 s
+// test profile three times: with robot.yaml's own M_V, B_V (the simulated robot's true model),
+// with M_V 50 % too large and B_V 50 % too small, and with the M_V, B_V that identify() finds
+// from a 40 s multi-sine run of the same robot (excited and scaled with a robot.yaml whose body
+// values are 50 % off). Prints the wheel-speed tracking error of each, with the PI on and
+// feed-forward only.
 // Usage: identification_benchmark [robot.yaml]
 #include <array>
 #include <cmath>
 #include <cstdio>
 #include <vector>
 
+#include "diff_drive_can/diff_drive_kinematics.h"
 #include "diff_drive_can/excitation.h"
 #include "diff_drive_can/identification.h"
 #include "diff_drive_can/robot_dynamics.h"
@@ -67,6 +69,7 @@ Tracking track(const RobotParameters& truth, const Eigen::Matrix2d& M, const Eig
   controller.setDynamics(M, B);
   TwistLimiter limiter(baseControllerLimits());
   const std::array<BridgeMode, 2> drive{{BridgeMode::drive, BridgeMode::drive}};
+  const Eigen::Matrix2d T_wv = T_WV(truth.geometry);
   const double dt = kStepsPerPeriod * kModelStep;
   std::vector<Eigen::Vector2d> phi;  // encoder angles at each period
   Tracking t;
@@ -76,10 +79,12 @@ Tracking track(const RobotParameters& truth, const Eigen::Matrix2d& M, const Eig
   for (long k = 0; k < periods; ++k) {
     const auto ticks = sim.encoderTicks();
     phi.emplace_back(ticks[0] / sim.ticksPerRadian(0), ticks[1] / sim.ticksPerRadian(1));
+    // The window mean lags by half the window: predicted with V'_ref, as base_controller does.
+    const double window = kWindowPeriods * dt;
     const Eigen::Vector2d W_meas =
         phi.size() > kWindowPeriods
-            ? Eigen::Vector2d((phi.back() - phi[phi.size() - 1 - kWindowPeriods]) /
-                              (kWindowPeriods * dt))
+            ? Eigen::Vector2d((phi.back() - phi[phi.size() - 1 - kWindowPeriods]) / window +
+                              T_wv * limiter.acceleration() * (0.5 * window))
             : Eigen::Vector2d::Zero();
     const Eigen::Vector2d V_ref =
         limiter.limit(kProfile[static_cast<std::size_t>(k * dt / kProfileStep)], dt);

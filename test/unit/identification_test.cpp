@@ -268,6 +268,7 @@ TEST(Identification, ConstantSpeedIsReportedIllConditioned) {
     EXPECT_GT(r.fit.condition_number, IdentificationParameters().max_condition_number);
     EXPECT_NE(r.fit.message.find("ill-conditioned"), std::string::npos);
     EXPECT_TRUE(r.validation.t.empty());
+    std::cout << "constant E = " << E.transpose() << ": cond " << r.fit.condition_number << "\n";
   }
 }
 
