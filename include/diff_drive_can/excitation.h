@@ -2,7 +2,10 @@
 // phases, low crest factor) on disjoint frequency lines k/T in [f_min, f_max], one on each
 // channel of the generalised effort, mapped to voltages through the prior model:
 //   τ_V,ref(t) = [a_f·u_f(t), a_θ·u_θ(t)]ᵀ,   E(t) = [(ᵂT_V)ᵀ·ρ·K_W]⁻¹·τ_V,ref(t)
-//   u(t) = Σₖ cos(2π·fₖ·t + φₖ)/peak,  φₖ = −π·k·(k − 1)/K (Schroeder), |u| ≤ 1
+//   u(t) = Σₖ (f₁/fₖ)·cos(2π·fₖ·t + φₖ)/peak,  φₖ = −π·k·(k − 1)/K (Schroeder), |u| ≤ 1
+// The 1/f amplitudes put the speed in the slow lines and the acceleration in the fast ones:
+// with equal amplitudes the lines above the robot's corner frequency (B/M/2π = 1.3 Hz for
+// robot.yaml) use up the acceleration limit while v stays at a tenth of its limit.
 // Disjoint lines make the two channels uncorrelated over a period T, so v and ω (and their
 // derivatives) are excited independently: the condition Φ_V needs. The amplitudes a_f, a_θ
 // are the largest for which the prior model (state equation, from rest) keeps |v|, |ω|, |v'|,

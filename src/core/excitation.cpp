@@ -70,7 +70,9 @@ Multisine::Multisine(const std::vector<int>& lines, double period) {
 
 double Multisine::value(double t) const {
   double sum = 0.0;
-  for (std::size_t i = 0; i < omega_.size(); ++i) sum += std::cos(omega_[i] * t + phase_[i]);
+  for (std::size_t i = 0; i < omega_.size(); ++i) {
+    sum += omega_[0] / omega_[i] * std::cos(omega_[i] * t + phase_[i]);  // amplitude ∝ 1/f
+  }
   return gain_ * sum;
 }
 

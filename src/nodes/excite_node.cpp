@@ -7,7 +7,7 @@
 // Limits: base_controller's velocity and acceleration limits (~limits/..., the same keys as
 // config/base_controller.yaml) times ~limit_fraction, on the robot_model's prediction; stops
 // (0 V, disabled) and exits 3 when the measured twist exceeds ~abort_fraction of a limit or the
-// wheel states stop. One progress line per second.
+// wheel states stop (measured twist: wheel angles over 50 ms). One progress line per second.
 #include <diff_drive_can/WheelStates.h>
 #include <diff_drive_can/WheelVoltages.h>
 #include <ros/ros.h>
@@ -89,16 +89,26 @@ int main(int argc, char** argv) {
     ROS_FATAL("excite: cannot write bag %s: %s", bag_path.c_str(), e.what());
     return 1;
   }
+  // The measured twist for the abort check, from the wheel angles over >= 50 ms: the states'
+  // own velocity (two consecutive samples) spikes when frames arrive in bursts.
+  constexpr double kSpeedWindow = 0.05;  // [s]
   const Eigen::Matrix2d T_vw = T_VW(robot.geometry);
-  Eigen::Vector2d V_meas = Eigen::Vector2d::Zero();
-  ros::Time last_state;
+  Eigen::Vector2d V_meas = Eigen::Vector2d::Zero(), phi_anchor = Eigen::Vector2d::Zero();
+  ros::Time last_state, anchor_stamp;
   uint64_t states = 0;
   ros::Subscriber states_sub =
       nh.subscribe<WheelStates>("wheel_states", 100, [&](const WheelStates::ConstPtr& m) {
         bag.write("wheel_states", ros::Time::now(), *m);
-        V_meas = T_vw * Eigen::Vector2d(m->right.velocity, m->left.velocity);
-        if (m->right.online && m->left.online) last_state = ros::Time::now();
         ++states;
+        if (!m->right.online || !m->left.online) return;
+        last_state = ros::Time::now();
+        const Eigen::Vector2d phi(m->right.position, m->left.position);
+        const double dt = (m->header.stamp - anchor_stamp).toSec();
+        if (anchor_stamp.isZero() || dt >= kSpeedWindow) {
+          if (!anchor_stamp.isZero()) V_meas = T_vw * (phi - phi_anchor) / dt;
+          anchor_stamp = m->header.stamp;
+          phi_anchor = phi;
+        }
       });
   ros::Publisher voltages_pub = nh.advertise<WheelVoltages>("wheel_voltages", 10);
   auto send = [&](const Eigen::Vector2d& E, bool enable) {

@@ -212,6 +212,7 @@ int main(int argc, char** argv) {
   std::printf("  condition number of the scaled regressor: %.1f (limit %.0f)\n", f.condition_number,
               params.max_condition_number);
   if (f.status != IdentificationStatus::ok) {
+    std::fflush(stdout);
     std::fprintf(stderr, "identify: refused (%s): %s\n", toString(f.status), f.message.c_str());
     return 2;
   }
