@@ -34,5 +34,6 @@
     <param name="duration" value="$(arg duration)"/>
     <param name="limit_fraction" value="$(arg limit_fraction)"/>
     <param name="i_am_free_to_move" value="$(arg i_am_free_to_move)"/>
+    <param if="$(arg sim)" name="state_timeout" value="2.0"/>
   </node>
 </launch>

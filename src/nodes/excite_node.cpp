@@ -7,7 +7,7 @@
 // Limits: base_controller's velocity and acceleration limits (~limits/..., the same keys as
 // config/base_controller.yaml) times ~limit_fraction, on the robot_model's prediction; stops
 // (0 V, disabled) and exits 3 when the measured twist exceeds ~abort_fraction of a limit or the
-// wheel states stop (measured twist: wheel angles over 50 ms). One progress line per second.
+// wheel states stop for ~state_timeout (measured twist: wheel angles over 50 ms). One progress line per second.
 #include <diff_drive_can/WheelStates.h>
 #include <diff_drive_can/WheelVoltages.h>
 #include <ros/ros.h>
@@ -39,6 +39,8 @@ int main(int argc, char** argv) {
   ok = readPositive(pnh, "limit_fraction", 0.8, fraction) && ok;
   ok = readPositive(pnh, "abort_fraction", 1.5, abort_fraction) && ok;
   ok = readPositive(pnh, "start_timeout", 30.0, start_timeout) && ok;
+  double state_timeout = 0;
+  ok = readPositive(pnh, "state_timeout", 0.5, state_timeout) && ok;
   ok = readPositive(pnh, "period", ex.period, ex.period) && ok;
   ok = readPositive(pnh, "min_frequency", ex.min_frequency, ex.min_frequency) && ok;
   ok = readPositive(pnh, "max_frequency", ex.max_frequency, ex.max_frequency) && ok;
@@ -161,7 +163,7 @@ int main(int argc, char** argv) {
       rc = 3;
       break;
     }
-    if ((now - last_state).toSec() > 0.5) {
+    if ((now - last_state).toSec() > state_timeout) {
       ROS_ERROR("excite: no wheel_states from online controllers for %.2f s: stopping",
                 (now - last_state).toSec());
       rc = 3;
