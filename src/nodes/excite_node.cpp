@@ -7,7 +7,8 @@
 // Limits: base_controller's velocity and acceleration limits (~limits/..., the same keys as
 // config/base_controller.yaml) times ~limit_fraction, on the robot_model's prediction; stops
 // (0 V, disabled) and exits 3 when the measured twist exceeds ~abort_fraction of a limit or the
-// wheel states stop for ~state_timeout (measured twist: wheel angles over 50 ms). One progress line per second.
+// wheel states stop for ~state_timeout (measured twist: wheel angles over 50 ms). One progress
+// line per second.
 #include <diff_drive_can/WheelStates.h>
 #include <diff_drive_can/WheelVoltages.h>
 #include <ros/ros.h>
