@@ -40,10 +40,14 @@ void usage() {
       "  --validation-fraction F   last part held out of the fit (default 0.25)\n"
       "  --max-condition C     refuse above this condition number (default 100)\n"
       "  --half-window S       Savitzky-Golay half window [s] (default 0.05)\n"
+      "  --min-validation-r2 R refuse when the identified model predicts the held-out\n"
+      "                        segment with R2 below R (default 0.9) or worse than\n"
+      "                        robot.yaml's model\n"
       "Example:\n"
       "  identify --bag /tmp/ident.bag --model config/robot.yaml --output identified.yaml \\\n"
       "           --plot /tmp/ident.png\n"
-      "Exit: 0 identified, 1 usage or I/O error, 2 refused (ill-conditioned, ...).\n");
+      "Exit: 0 identified, 1 usage or I/O error, 2 refused (ill-conditioned, no better than\n"
+      "robot.yaml on the held-out segment, ...).\n");
 }
 
 struct Run {
@@ -116,6 +120,7 @@ std::vector<VoltageSample> delayed(std::vector<VoltageSample> v, double delay) {
 
 int main(int argc, char** argv) {
   std::string bag_path, model_path, output, plot, csv, delay_arg = "auto";
+  double min_validation_r2 = 0.9;
   IdentificationParameters params;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -144,6 +149,8 @@ int main(int argc, char** argv) {
       params.max_condition_number = std::atof(value().c_str());
     else if (a == "--half-window")
       params.differentiator.half_window = std::atof(value().c_str());
+    else if (a == "--min-validation-r2")
+      min_validation_r2 = std::atof(value().c_str());
     else {
       usage();
       return 1;
@@ -182,6 +189,18 @@ int main(int argc, char** argv) {
                  "identify: the bag needs diff_drive_can/WheelStates and "
                  "WheelVoltages or ControllerState messages\n");
     return 1;
+  }
+
+  {
+    // Data quality: sample rate and gaps (a gap breaks every Savitzky-Golay window across it).
+    std::size_t gaps = 0;
+    for (std::size_t k = 1; k < run.encoders.size(); ++k) {
+      gaps += run.encoders[k].t - run.encoders[k - 1].t > params.differentiator.half_window;
+    }
+    const double span = run.encoders.back().t - run.encoders.front().t;
+    std::printf("  %.1f s of wheel states at %.0f Hz on average, %zu gaps > %.0f ms\n", span,
+                span > 0 ? (run.encoders.size() - 1) / span : 0.0, gaps,
+                1e3 * params.differentiator.half_window);
   }
 
   // Voltage latency: the stamp is taken before the frame leaves; the bridge applies it later.
@@ -225,6 +244,7 @@ int main(int argc, char** argv) {
   }
   std::printf("\n  tau_V fit:   R2 = %.5f (f_L), %.5f (tau_theta); RMS = %.4g N, %.4g N*m\n",
               f.tau_fit.r_squared(0), f.tau_fit.r_squared(1), f.tau_fit.rms(0), f.tau_fit.rms(1));
+  bool refuse = false;
   if (!r.validation.t.empty()) {
     const ChannelFit& v = r.validation.fit;
     std::printf("  validation:  R2 = %.5f (v), %.5f (omega); RMS = %.4g m/s, %.4g rad/s\n",
@@ -236,13 +256,22 @@ int main(int argc, char** argv) {
                            r.fit_samples + r.validation_samples, voltages);
     std::printf("  robot.yaml:  R2 = %.5f (v), %.5f (omega); RMS = %.4g m/s, %.4g rad/s\n",
                 p.fit.r_squared(0), p.fit.r_squared(1), p.fit.rms(0), p.fit.rms(1));
+    refuse = v.r_squared.minCoeff() < min_validation_r2 ||
+             v.r_squared.minCoeff() < p.fit.r_squared.minCoeff();
   }
 
   char date[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
   const std::string yaml = identifiedYaml(r, date, bag_path);
-  if (output.empty()) {
+  if (refuse) {
+    std::fflush(stdout);
+    std::fprintf(stderr,
+                 "identify: refused: the identified model predicts the held-out segment worse "
+                 "than R2 = %.2f or than robot.yaml's model; no YAML written (timing of the "
+                 "record? see doc/identification.md, Checking the record)\n",
+                 min_validation_r2);
+  } else if (output.empty()) {
     std::printf("\n%s", yaml.c_str());
   } else {
     std::ofstream out(output);
@@ -281,5 +310,5 @@ int main(int argc, char** argv) {
     }
     std::printf("  wrote %s\n", plot.c_str());
   }
-  return 0;
+  return refuse ? 2 : 0;
 }
