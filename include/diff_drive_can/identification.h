@@ -141,6 +141,17 @@ IdentificationResult identify(const std::vector<EncoderSample>& encoders,
                               const std::vector<VoltageSample>& voltages,
                               const RobotParameters& prior, const IdentificationParameters& params);
 
+/// The voltages' latency d (stamp → bridge): the d in [0, max_delay] (steps of `step`) whose
+/// fit, with every voltage stamp moved by +d, leaves the smallest Σ(1 − R²) of τ_V. A latency
+/// reads as δM ≈ d·B. Returns 0 when no candidate fits (the caller's identify() then says why).
+double estimateVoltageDelay(const std::vector<EncoderSample>& encoders,
+                            const std::vector<VoltageSample>& voltages,
+                            const RobotParameters& prior, const IdentificationParameters& params,
+                            double max_delay = 0.02, double step = 5e-4);
+
+/// The voltages with every stamp moved by +delay [s].
+std::vector<VoltageSample> delayedVoltages(std::vector<VoltageSample> voltages, double delay);
+
 /// The YAML fragment base_controller loads (robot_model/identified), with where it came from
 /// and how well it fits in comments:
 ///   # identified by `identify` on <date> from <bag> ...

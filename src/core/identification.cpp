@@ -289,6 +289,36 @@ IdentificationResult identify(const std::vector<EncoderSample>& encoders,
   return result;
 }
 
+std::vector<VoltageSample> delayedVoltages(std::vector<VoltageSample> voltages, double delay) {
+  for (VoltageSample& v : voltages) v.t += delay;
+  return voltages;
+}
+
+double estimateVoltageDelay(const std::vector<EncoderSample>& encoders,
+                            const std::vector<VoltageSample>& voltages,
+                            const RobotParameters& prior, const IdentificationParameters& params,
+                            double max_delay, double step) {
+  double best_delay = 0.0, best_cost = INFINITY;
+  const int steps = static_cast<int>(std::floor(max_delay / step + 1e-9));
+  for (int i = 0; i <= steps; ++i) {
+    const double d = i * step;
+    const std::vector<RegressionSample> samples =
+        regressionSamples(encoders, delayedVoltages(voltages, d), prior, params);
+    const std::size_t n_fit =
+        samples.size() -
+        static_cast<std::size_t>(std::floor(params.validation_fraction * samples.size()));
+    const LeastSquaresResult r = leastSquaresFit(
+        samples, 0, n_fit, parameterScale(M_V(prior), B_V(prior)), params.max_condition_number);
+    if (r.status != IdentificationStatus::ok) continue;
+    const double cost = (Eigen::Vector2d::Ones() - r.tau_fit.r_squared).sum();
+    if (cost < best_cost) {
+      best_cost = cost;
+      best_delay = d;
+    }
+  }
+  return best_delay;
+}
+
 std::string identifiedYaml(const IdentificationResult& r, const std::string& date,
                            const std::string& source) {
   const LeastSquaresResult& f = r.fit;

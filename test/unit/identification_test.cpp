@@ -41,7 +41,7 @@ struct Recording {
 /// Runs the simulated robot for `duration` under E(t) and records what the bag would hold;
 /// the first `settle` seconds are driven but not recorded.
 Recording record(const RobotParameters& truth, const std::function<Eigen::Vector2d(double)>& E_of_t,
-                 double duration, double settle = 0.0) {
+                 double duration, double settle = 0.0, int latency_steps = kLatencySteps) {
   SimulatedBase sim(truth, kCountsPerRev);
   std::mt19937 gen(7);
   std::uniform_int_distribution<int> jitter(0, kMaxJitterSteps);
@@ -56,7 +56,7 @@ Recording record(const RobotParameters& truth, const std::function<Eigen::Vector
       E_pending = E_of_t(t);
       if (t >= settle) rec.voltages.push_back({t - settle, E_pending});
     }
-    if (i % kCommandSteps == kLatencySteps) E_applied = E_pending;
+    if (i % kCommandSteps == latency_steps) E_applied = E_pending;
     if (i == next_feedback) {
       const auto ticks = sim.encoderTicks();
       if (t >= settle) {
@@ -270,6 +270,30 @@ TEST(Identification, ConstantSpeedIsReportedIllConditioned) {
     EXPECT_TRUE(r.validation.t.empty());
     std::cout << "constant E = " << E.transpose() << ": cond " << r.fit.condition_number << "\n";
   }
+}
+
+TEST(Identification, EstimatesAVoltageLatencyThatWouldBiasM) {
+  // Voltages applied 3 ms after their stamp: δM11 ≈ d·B11 = 0.003·67.7 = 0.20 kg (2.5 %) when
+  // ignored. estimateVoltageDelay finds d to its 0.5 ms step; with it all six are within 2 %.
+  const RobotParameters truth;
+  constexpr int kLatency = 30;  // 3 ms in kGrid steps
+  constexpr double kDelayStep = 5e-4;
+  const VoltageExcitation excitation(ExcitationParameters(), truth);
+  const Recording rec = record(
+      truth, [&](double t) { return excitation.voltage(t); }, kRunTime, 0.0, kLatency);
+  const IdentificationParameters params;
+  const IdentificationResult ignored = identify(rec.encoders, rec.voltages, truth, params);
+  ASSERT_EQ(ignored.fit.status, IdentificationStatus::ok);
+  EXPECT_GT(ignored.fit.P(0) - M_V(truth)(0, 0), 0.015 * M_V(truth)(0, 0));
+  const double d =
+      estimateVoltageDelay(rec.encoders, rec.voltages, truth, params, 0.01, kDelayStep);
+  EXPECT_NEAR(d, kLatency * kGrid, kDelayStep);
+  const IdentificationResult r =
+      identify(rec.encoders, delayedVoltages(rec.voltages, d), truth, params);
+  ASSERT_EQ(r.fit.status, IdentificationStatus::ok);
+  expectParameters(r.fit.P, truth);
+  std::cout << "latency 3 ms: M11 " << ignored.fit.P(0) << " ignored, estimated d = " << d
+            << " s, M11 " << r.fit.P(0) << "\n";
 }
 
 TEST(Identification, TrueModelReproducesTheMeasuredTwist) {

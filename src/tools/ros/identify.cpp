@@ -111,11 +111,6 @@ bool readBag(const std::string& path, Run& run) {
   return true;
 }
 
-std::vector<VoltageSample> delayed(std::vector<VoltageSample> v, double delay) {
-  for (VoltageSample& s : v) s.t += delay;
-  return v;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -206,24 +201,13 @@ int main(int argc, char** argv) {
   // Voltage latency: the stamp is taken before the frame leaves; the bridge applies it later.
   double delay = 0.0;
   if (delay_arg == "auto") {
-    constexpr double kMaxDelay = 0.020, kDelayStep = 0.0005;  // [s]
-    double best = INFINITY;
-    for (double d = 0.0; d <= kMaxDelay + 1e-12; d += kDelayStep) {
-      const IdentificationResult r =
-          identify(run.encoders, delayed(run.voltages, d), prior, params);
-      if (r.fit.status != IdentificationStatus::ok) continue;
-      const double cost = (Eigen::Vector2d::Ones() - r.fit.tau_fit.r_squared).sum();
-      if (cost < best) {
-        best = cost;
-        delay = d;
-      }
-    }
+    delay = estimateVoltageDelay(run.encoders, run.voltages, prior, params);
     std::printf("  voltage latency (auto, smallest residual in 0..20 ms): %.1f ms\n", 1e3 * delay);
   } else {
     delay = std::atof(delay_arg.c_str());
     std::printf("  voltage latency (given): %.1f ms\n", 1e3 * delay);
   }
-  const std::vector<VoltageSample> voltages = delayed(run.voltages, delay);
+  const std::vector<VoltageSample> voltages = delayedVoltages(run.voltages, delay);
   const IdentificationResult r = identify(run.encoders, voltages, prior, params);
   const LeastSquaresResult& f = r.fit;
   std::printf("  fit: %zu samples (%.2f .. %.2f s), validation: %zu samples (.. %.2f s)\n",
