@@ -104,6 +104,11 @@ class BaseControlLoop {
   /// One control period. Never throws; a non-finite or stale command becomes a zero target.
   BaseControlOutput step(const BaseControlInput& in);
 
+  /// Replaces the feed-forward's M_V, B_V (identified ones, doc/identification.md).
+  void setDynamics(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V) {
+    controller_.setDynamics(M_V, B_V);
+  }
+
   const BaseControlStatus& status() const { return status_; }
   const BaseControlLoopParameters& parameters() const { return params_; }
 

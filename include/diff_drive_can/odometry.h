@@ -64,6 +64,7 @@ enum class OdometryStatus {
                         ///< still integrated into the pose (distance is never lost), stamp
                         ///< ignored, twist window unchanged in time
   kNonFiniteInput,      ///< NaN/inf increment: sample skipped, nothing changed
+  kHeld,                ///< a wheel is missing: pose held, nothing integrated (WheelAngleFeed)
 };
 
 class Odometry {

@@ -22,6 +22,7 @@
 #include "diff_drive_can/base_control_loop.h"
 #include "diff_drive_can/drive_geometry_config.h"
 #include "diff_drive_can/measured_wheel_speeds.h"
+#include "diff_drive_can/feedback_plausibility.h"
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/wheel_state_conversion.h"
@@ -77,6 +78,9 @@ struct Config {
   double control_rate = 0;    ///< ~control_rate [Hz]
   double window = 0;          ///< ~measured_velocity_window [s]
   bool publish_cmd = false;   ///< ~publish_cmd
+  /// robot_model/identified (doc/identification.md): M_V, B_V that override robot_model's.
+  bool identified = false;
+  Eigen::Matrix2d M_identified = Eigen::Matrix2d::Zero(), B_identified = Eigen::Matrix2d::Zero();
 
   /// The loop's model: the drive geometry (URDF, calibrated), robot_model's masses and motors.
   RobotParameters controlModel() const {
@@ -90,7 +94,17 @@ struct Config {
 bool loadConfig(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, Config& c) {
   bool ok = loadRobotModel(nh, c.robot);
   ok = loadCanLink(nh, c.link, c.counts_per_rev) && ok;
+  // Feedback plausibility (doc/faults.md): no wheel turns faster than max_speed_factor × its
+  // motor's no-load speed at the supply voltage.
+  double max_speed_factor = 1.5;
+  ok = readPositive(nh, "can/max_speed_factor", 1.5, max_speed_factor) && ok;
+  if (ok) {
+    c.link.max_ticks_per_second = maxEncoderTickRate(c.robot, c.counts_per_rev, max_speed_factor);
+    ROS_INFO("base_controller: feedback above %.0f tick/s (%.2f x no-load speed) is rejected",
+             c.link.max_ticks_per_second, max_speed_factor);
+  }
   ok = loadDriveGeometry(nh, c.drive) && ok;
+  ok = loadIdentifiedDynamics(nh, c.identified, c.M_identified, c.B_identified) && ok;
   ok = readPositive(pnh, "control_rate", 100.0, c.control_rate) && ok;
   ok = readPositive(pnh, "measured_velocity_window", 0.02, c.window) && ok;
   c.publish_cmd = readParam(pnh, "publish_cmd", false);
@@ -142,7 +156,10 @@ BaseControlInput loopInput(const CommandInput& cmd, const MotorDriver& driver,
   in.V_target = cmd.V_target;
   in.has_command = cmd.received_mono_ns != 0;
   in.command_age = 1e-9 * static_cast<double>(now_mono_ns - cmd.received_mono_ns);
-  in.controllers_online = {{driver.right().online(now_real_ns), driver.left().online(now_real_ns)}};
+  // Another sender on our command ids: the controllers may obey it, so neither counts as ours.
+  const bool conflict = driver.busConflict(now_real_ns);
+  in.controllers_online = {{driver.right().online(now_real_ns) && !conflict,
+                            driver.left().online(now_real_ns) && !conflict}};
   in.W_meas = measured.speeds();
   in.W_meas_lag = measured.lag();
   in.dt = dt;
@@ -165,9 +182,18 @@ void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
   using diagnostic_msgs::DiagnosticStatus;
   d.add("CAN link", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
     const MotorDriverStatus st = driver.status();
-    s.summary(st.can.sendable() ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
-              toString(st.can.state));
+    const bool conflict = driver.busConflict(realtimeNs());
+    if (conflict) {
+      s.summaryf(DiagnosticStatus::ERROR,
+                 "bus conflict: another sender on command id 0x%03X; controllers offline",
+                 st.last_foreign_command_id);
+    } else {
+      s.summary(st.can.sendable() ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
+                toString(st.can.state));
+    }
     s.add("message", st.can.message);
+    s.add("foreign command frames", st.foreign_command_frames);
+    s.add("malformed frames", st.malformed_frames);
     s.add("tx frames", st.can.tx_frames);
     s.add("tx queue full (dropped)", st.can.tx_queue_full);
     s.add("error frames", st.can.error_frames);
@@ -179,11 +205,26 @@ void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
     const int64_t now_real_ns = realtimeNs();
     const WheelChannelState r = driver.right(), l = driver.left();
     const bool online = r.online(now_real_ns) && l.online(now_real_ns);
-    s.summary(online ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
-              online ? "both online" : "controller offline: commands sent with Enable = 0 (coast)");
+    if (r.implausible || l.implausible) {
+      const WheelChannelState& w = r.implausible ? r : l;
+      s.summaryf(DiagnosticStatus::ERROR,
+                 "%s controller's feedback implausible (%s): commands sent with Enable = 0 (coast)",
+                 r.implausible ? "right" : "left", toString(w.last_rejection));
+    } else {
+      s.summary(online ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
+                online ? "both online"
+                       : "controller offline: commands sent with Enable = 0 (coast)");
+    }
     for (const WheelChannelState* w : {&r, &l}) {
       const std::string p = w == &r ? "right " : "left ";
       s.add(p + "online", w->online(now_real_ns));
+      s.add(p + "rejected samples", w->rejected_samples);
+      s.add(p + "rejected: tick rate", w->rejected_tick_rate);
+      s.add(p + "rejected: counter", w->rejected_counter);
+      s.add(p + "rejected: stamp", w->rejected_stamp);
+      s.add(p + "implausible events", w->implausible_events);
+      s.add(p + "baselines", w->baselines);
+      s.add(p + "malformed frames", w->malformed_frames);
       s.add(p + "heartbeat age [s]",
             w->has_heartbeat ? 1e-9 * (now_real_ns - w->heartbeat_stamp_real_ns) : -1.0);
       s.add(p + "lost feedback frames", w->lost_feedback_frames);
@@ -258,6 +299,7 @@ int main(int argc, char** argv) {
   Config cfg;
   if (!loadConfig(nh, pnh, cfg)) return 1;
   BaseControlLoop loop(cfg.controlModel(), cfg.loop);
+  if (cfg.identified) loop.setDynamics(cfg.M_identified, cfg.B_identified);  // robot_model/identified
   FeedbackInput feedback(TicksPerRadian(cfg.robot, cfg.counts_per_rev), cfg.drive.geometry,
                          cfg.window);
   const MotorDriverConfig& link = cfg.link;

@@ -174,8 +174,10 @@ int main(int argc, char** argv) {
       [&](const WheelStates::ConstPtr& m) {
         const int64_t stamp_real_ns = static_cast<int64_t>(m->header.stamp.toNSec());
         const Eigen::Vector2d phi(m->right.position, m->left.position);
-        if (feed.add(odometry, phi, stamp_real_ns, m->right.baseline || m->left.baseline) ==
-            OdometryStatus::kNonFiniteInput) {
+        const OdometryStatus st = feed.add(odometry, phi, stamp_real_ns,
+                                           m->right.baseline || m->left.baseline,
+                                           m->right.online && m->left.online);
+        if (st == OdometryStatus::kNonFiniteInput) {
           ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
           return;
         }
@@ -184,8 +186,15 @@ int main(int argc, char** argv) {
           reset_requested = false;
           ROS_INFO("odometry: pose reset");
         }
-        const nav_msgs::Odometry odom =
+        nav_msgs::Odometry odom =
             toOdometryMsg(odometry, m->header.stamp, odom_frame, base_frame, pose_cov, twist_cov);
+        if (st == OdometryStatus::kHeld) {
+          // A wheel is missing: the pose is held, the twist is not known.
+          for (int i : {0, 5}) odom.twist.covariance[7 * i] = 1e6;
+          ROS_WARN_THROTTLE(1.0, "odometry: a wheel is missing (right %s, left %s): pose held",
+                            m->right.online ? "online" : "OFFLINE",
+                            m->left.online ? "online" : "OFFLINE");
+        }
         odom_pub.publish(odom);
         if (path_period > 0 &&
             (path.poses.empty() ||

@@ -394,3 +394,28 @@ TEST(WheelAngleFeed, IncrementsOfAbsoluteAnglesBaselinesAndSkippedNaN) {
             OdometryStatus::kUpdated);
   EXPECT_NEAR(odometry.x(), 0.3, kPoseTol);
 }
+
+TEST(WheelAngleFeed, AMissingWheelHoldsThePoseAndTheGapIsIntegratedWhole) {
+  // Driving straight, 2 rad per sample on both wheels (0.1 m per sample, r = 0.05 m). The
+  // left controller goes silent for three samples: the right wheel alone would turn the
+  // robot by 3·2·r/b; held, the pose stays, and when the left is back its absolute angle
+  // carries the whole gap: 4 samples of straight motion at once, no turn.
+  Odometry odometry(params());
+  WheelAngleFeed feed;
+  feed.add(odometry, Eigen::Vector2d(0.0, 0.0), 0, false);
+  feed.add(odometry, Eigen::Vector2d(2.0, 2.0), 10 * kMs, false);
+  ASSERT_NEAR(odometry.x(), 0.1, kPoseTol);
+  for (int k = 2; k <= 4; ++k) {
+    EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(2.0 * k, 2.0), k * 10 * kMs, false, false),
+              OdometryStatus::kHeld);
+    EXPECT_TRUE(feed.holding());
+    EXPECT_NEAR(odometry.x(), 0.1, kPoseTol);
+    EXPECT_NEAR(odometry.heading(), 0.0, kPoseTol);
+  }
+  EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(10.0, 10.0), 50 * kMs, false, true),
+            OdometryStatus::kUpdated);
+  EXPECT_FALSE(feed.holding());
+  EXPECT_NEAR(odometry.x(), 0.5, kPoseTol);
+  EXPECT_NEAR(odometry.y(), 0.0, kPoseTol);
+  EXPECT_NEAR(odometry.heading(), 0.0, kPoseTol);
+}
