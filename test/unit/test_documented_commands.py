@@ -454,6 +454,50 @@ def check_fetch_uml_fallback():
                          r"http\S+ \S+, fetched \d{4}-\d\d-\d\d", out, re.M), out
 
 
+def check_fuzz():
+    """scripts/fuzz [RUNS]: its usage here (it compiles with clang; the 10^6-input run is the
+    closing note's and doc/faults.md's, about a minute on the host)."""
+    rc, out = run("scripts/fuzz --help")
+    assert rc == 0 and "Usage: scripts/fuzz [RUNS]" in out, out
+
+
+def check_run_identification():
+    """scripts/run_identification: its usage (the run itself starts scripts/setup and its own
+    vcan guest: on the host, like run_demo's; the identification it drives is checked by
+    identification_test and identification_benchmark)."""
+    rc, out = run("scripts/run_identification --help")
+    assert rc == 0 and "Usage: scripts/run_identification [DURATION_S]" in out, out
+
+
+def check_launch_arguments():
+    """identify.launch and base.launch identified:=FILE resolve with the documented arguments
+    (roslaunch --nodes: the launch files parse, every argument is known, the nodes are named)."""
+    rc, out = run("roslaunch --nodes diff_drive_can identify.launch sim:=true", timeout=COMMAND_S)
+    assert rc == 0 and "/excite" in out, out
+    rc, out = run("roslaunch --nodes diff_drive_can identify.launch can_interface:=can0 "
+                  "robot_model:=config/robot.yaml bag:=/tmp/ident.bag i_am_free_to_move:=true",
+                  timeout=COMMAND_S)
+    assert rc == 0 and "/excite" in out, out
+    rc, out = run("roslaunch --nodes diff_drive_can base.launch identified:=/tmp/identified.yaml",
+                  timeout=COMMAND_S)
+    assert rc == 0 and "/base_controller" in out, out
+
+
+def check_identify():
+    """rosrun diff_drive_can identify: its usage names the documented options."""
+    rc, out = run("rosrun diff_drive_can identify --help")
+    assert rc == 0, out
+    for option in ("--bag", "--model", "--output", "--plot", "--delay"):
+        assert option in out, out
+
+
+def check_identification_benchmark():
+    """identification_benchmark: the closed loop with a 50 %-off model, then identified."""
+    rc, out = run(os.path.join(DEVEL_LIB, "identification_benchmark"), timeout=DEMO_S)
+    assert rc == 0, out[-3000:]
+    assert "identified" in out, out
+
+
 def check_wheel_model():
     """wheel_model: --help, a YAML wheel list, a URDF through rosrun (the bring-up's check)."""
     rc, out = run(os.path.join(DEVEL_LIB, "wheel_model") + " --help")
@@ -557,6 +601,12 @@ CHECKS = [
     (r"^scripts/with-vcan -- roslaunch", "with_vcan"),
     (r"^scripts/with-vcan\b", "with_vcan"),
     (r"^scripts/fetch-uml-fallback$", "fetch_uml_fallback"),
+    (r"^scripts/fuzz\b", "fuzz"),
+    (r"^(bash )?scripts/run_identification$", "run_identification"),
+    (r"^(roslaunch diff_drive_can )?identify\.launch\b", "launch_arguments"),
+    (r"^(roslaunch diff_drive_can )?base\.launch (\.\.\. )?identified:=", "launch_arguments"),
+    (r"^(rosrun diff_drive_can )?identify --", "identify"),
+    (r"^_build/ws/devel/lib/diff_drive_can/identification_benchmark$", "identification_benchmark"),
     (r"^scripts/bench$", "bench"),
     (r"^scripts/rviz_screenshot$", "rviz_screenshot"),
     (r"^(/usr/bin/python3 )?scripts/decode_candump\.py\b", "decode_candump"),
@@ -591,7 +641,9 @@ CHECK_FUNCTIONS = {
     "model_demo": check_model_demo, "base_launch_can0": check_base_launch_can0,
     "two_robots": check_two_robots, "sim_launch": check_sim_launch,
     "display_launch": check_display_launch, "ubuntu_only": check_ubuntu_only,
-    "fetch_uml_fallback": check_fetch_uml_fallback,
+    "fetch_uml_fallback": check_fetch_uml_fallback, "fuzz": check_fuzz,
+    "run_identification": check_run_identification, "launch_arguments": check_launch_arguments,
+    "identify": check_identify, "identification_benchmark": check_identification_benchmark,
 }
 
 

@@ -126,6 +126,10 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    }
     if (a == "--bag")
       bag_path = value();
     else if (a == "--model")
