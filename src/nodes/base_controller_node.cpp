@@ -21,8 +21,8 @@
 
 #include "diff_drive_can/base_control_loop.h"
 #include "diff_drive_can/drive_geometry_config.h"
-#include "diff_drive_can/measured_wheel_speeds.h"
 #include "diff_drive_can/feedback_plausibility.h"
+#include "diff_drive_can/measured_wheel_speeds.h"
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/wheel_state_conversion.h"
@@ -211,9 +211,9 @@ void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
                  "%s controller's feedback implausible (%s): commands sent with Enable = 0 (coast)",
                  r.implausible ? "right" : "left", toString(w.last_rejection));
     } else {
-      s.summary(online ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
-                online ? "both online"
-                       : "controller offline: commands sent with Enable = 0 (coast)");
+      s.summary(
+          online ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
+          online ? "both online" : "controller offline: commands sent with Enable = 0 (coast)");
     }
     for (const WheelChannelState* w : {&r, &l}) {
       const std::string p = w == &r ? "right " : "left ";
@@ -299,7 +299,8 @@ int main(int argc, char** argv) {
   Config cfg;
   if (!loadConfig(nh, pnh, cfg)) return 1;
   BaseControlLoop loop(cfg.controlModel(), cfg.loop);
-  if (cfg.identified) loop.setDynamics(cfg.M_identified, cfg.B_identified);  // robot_model/identified
+  if (cfg.identified)
+    loop.setDynamics(cfg.M_identified, cfg.B_identified);  // robot_model/identified
   FeedbackInput feedback(TicksPerRadian(cfg.robot, cfg.counts_per_rev), cfg.drive.geometry,
                          cfg.window);
   const MotorDriverConfig& link = cfg.link;

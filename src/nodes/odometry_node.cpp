@@ -174,9 +174,9 @@ int main(int argc, char** argv) {
       [&](const WheelStates::ConstPtr& m) {
         const int64_t stamp_real_ns = static_cast<int64_t>(m->header.stamp.toNSec());
         const Eigen::Vector2d phi(m->right.position, m->left.position);
-        const OdometryStatus st = feed.add(odometry, phi, stamp_real_ns,
-                                           m->right.baseline || m->left.baseline,
-                                           m->right.online && m->left.online);
+        const OdometryStatus st =
+            feed.add(odometry, phi, stamp_real_ns, m->right.baseline || m->left.baseline,
+                     m->right.online && m->left.online);
         if (st == OdometryStatus::kNonFiniteInput) {
           ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
           return;
