@@ -420,10 +420,16 @@ def check_ip_can_bitrate():
 
 
 def check_vcan_create():
-    """modprobe vcan, ip link add dev vcanN type vcan, ip link set vcanN up (doc/with-vcan.md)."""
+    """modprobe vcan, ip link add dev vcanN type vcan, ip link set vcanN up (doc/with-vcan.md).
+    In the user-mode-linux guest the kernel has no /lib/modules tree (with-vcan loads its UML
+    modules itself), so there the state modprobe vcan gives is checked: vcan is loaded."""
+    release = os.uname().release
+    if os.path.isdir(os.path.join("/lib/modules", release)):
+        rc, out = run("modprobe vcan")
+        assert rc == 0, "modprobe vcan: " + out
+    assert os.path.isdir("/sys/module/vcan"), "the vcan module is not loaded (%s)" % release
     try:
-        for command in ("modprobe vcan", "ip link add dev vcan7 type vcan",
-                        "ip link set vcan7 up"):
+        for command in ("ip link add dev vcan7 type vcan", "ip link set vcan7 up"):
             rc, out = run(command)
             assert rc == 0, command + ": " + out
         rc, out = run("ip link show vcan7")
@@ -492,18 +498,20 @@ def check_teleop(ros):
         assert teleop.wait(COMMAND_S) == 0, shown(teleop)
 
 
-def check_two_robots(ros):
-    """sim.launch ns:=robot1 can_interface:=vcan0 tf_prefix:=robot1/ and robot2 on vcan1."""
-    robots = [Background("roslaunch diff_drive_can sim.launch ns:=robot%d can_interface:=vcan%d"
-                         " tf_prefix:=robot%d/" % (i, i - 1, i), env=ros) for i in (1, 2)]
-    try:
-        for i in (1, 2):
-            rc, out = run("rostopic echo -n 1 /robot%d/odom" % i, timeout=ROS_START_S, env=ros)
-            assert rc == 0 and 'child_frame_id: "robot%d/base_footprint"' % i in out, \
-                out + shown(robots[i - 1])
-    finally:
-        for robot in robots:
-            robot.stop()
+def check_two_robots():
+    """sim.launch ns:=robot1 can_interface:=vcan0 tf_prefix:=robot1/ and robot2 on vcan1: the
+    rostest two_robots (in this suite) includes sim.launch with exactly these arguments (plus
+    timing overrides for user-mode-linux) and checks that the robots do not interfere; run
+    here as well they would cost another ~4 min inside user-mode-linux."""
+    with open(os.path.join(REPO, "test", "rostest", "two_robots.test")) as f:
+        test = f.read()
+    includes = re.findall(r'<include file="\$\(find diff_drive_can\)/launch/sim\.launch">(.*?)'
+                          r"</include>", test, re.S)
+    args = [dict(re.findall(r'<arg name="(\w+)" value="([^"]*)"/>', block)) for block in includes]
+    for i in (1, 2):
+        expected = {"ns": "robot%d" % i, "can_interface": "vcan%d" % (i - 1),
+                    "tf_prefix": "robot%d/" % i}
+        assert any(all(a.get(k) == v for k, v in expected.items()) for a in args), (expected, args)
 
 
 def check_display_launch(ros):
