@@ -484,9 +484,17 @@ def check_launch_arguments():
                   "robot_model:=config/robot.yaml bag:=/tmp/ident.bag i_am_free_to_move:=true",
                   timeout=COMMAND_S)
     assert rc == 0 and "/excite" in out, out
-    rc, out = run("roslaunch --nodes diff_drive_can base.launch identified:=/tmp/identified.yaml",
-                  timeout=COMMAND_S)
-    assert rc == 0 and "/base_controller" in out, out
+    work = tempfile.mkdtemp(prefix="doc_commands_identified_")
+    try:
+        identified = os.path.join(work, "identified.yaml")
+        with open(identified, "w") as f:  # the shape identify writes (doc/identification.md)
+            f.write("identified:\n  M_V: [8.2, 0.0, 0.0, 0.172]\n"
+                    "  B_V: [67.7, 0.0, 0.0, 1.562]\n")
+        rc, out = run("roslaunch --nodes diff_drive_can base.launch identified:=" + identified,
+                      timeout=COMMAND_S)
+        assert rc == 0 and "/base_controller" in out, out
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def check_identify():
