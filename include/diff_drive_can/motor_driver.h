@@ -46,6 +46,9 @@ struct MotorDriverConfig {
   /// the bus has been clean of them this long.
   double bus_conflict_clear_time = 1.0;
 
+  /// The plausibility limits these settings give (feedback_plausibility.h).
+  FeedbackPlausibilityLimits plausibilityLimits() const;
+
   /// One message per invalid parameter, naming it; empty when valid.
   std::vector<std::string> validate() const;
 };

@@ -94,11 +94,17 @@ void MotorDriver::reset() {
   right_candidate_run_ = left_candidate_run_ = 0;
   right_counter_ = left_counter_ = 0;
   status_ = MotorDriverStatus();
-  limits_.max_ticks_per_second = config_.max_ticks_per_second;
-  limits_.jitter_s = config_.receive_jitter;
+  limits_ = config_.plausibilityLimits();
+}
+
+FeedbackPlausibilityLimits MotorDriverConfig::plausibilityLimits() const {
+  FeedbackPlausibilityLimits limits;
+  limits.max_ticks_per_second = max_ticks_per_second;
+  limits.jitter_s = receive_jitter;
   // The counter is meaningful within the feedback timeout (≤ 1 kHz feedback: ≤ 100 frames
   // in the default 0.1 s, fewer than the 128 that make a step forward unambiguous).
-  limits_.counter_window_ns = secondsToNs(config_.feedback_timeout);
+  limits.counter_window_ns = secondsToNs(feedback_timeout);
+  return limits;
 }
 
 bool MotorDriver::open() {

@@ -68,9 +68,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   MotorDriverConfig config;
   config.max_ticks_per_second = 20000.0;
   MotorDriver driver(config);
-  FeedbackPlausibilityLimits limits;
-  limits.max_ticks_per_second = config.max_ticks_per_second;
-  limits.jitter_s = config.receive_jitter;
+  const FeedbackPlausibilityLimits limits = config.plausibilityLimits();
   int64_t t = 1700000000LL * 1000000000LL;
   for (size_t at = 0; at + kRecord <= size; at += kRecord) {
     const uint8_t* r = data + at;
