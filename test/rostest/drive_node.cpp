@@ -122,12 +122,27 @@ class DriveTest : public ::testing::Test {
       }
     });
   }
+  /// Commands (0, 0) and waits until the robot is at rest: ground truth's twist below
+  /// kRestSpeed in every sample for kRestSpan of its stamps. One sample below it is not rest:
+  /// the PI's overshoot on stopping crosses zero speed on its way back.
   void stopAndWait() {
+    constexpr double kRestSpeed = 1e-3;  // [m/s], [rad/s]
+    constexpr double kRestSpan = 0.5;    // [s] of ground-truth stamps
     command(0, 0);
+    ros::Time rest_since;
+    uint64_t seen = truth_.n();
     ASSERT_TRUE(waitFor(
         [&] {
-          const auto t = truth_.get().twist.twist;
-          return std::abs(t.linear.x) < 1e-3 && std::abs(t.angular.z) < 1e-3;
+          if (truth_.n() == seen) return false;
+          seen = truth_.n();
+          const auto m = truth_.get();
+          const auto& t = m.twist.twist;
+          if (std::abs(t.linear.x) >= kRestSpeed || std::abs(t.angular.z) >= kRestSpeed) {
+            rest_since = ros::Time();
+            return false;
+          }
+          if (rest_since.isZero()) rest_since = m.header.stamp;
+          return (m.header.stamp - rest_since).toSec() >= kRestSpan;
         },
         kUmlTimeout))
         << "robot does not come to rest";
@@ -226,11 +241,15 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
 TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
   double a_max = 0;
   ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("linear/x/max_acceleration", a_max));
-  odom_.record(true);
+  // The robot's true speed (ground truth, stamped with the simulation's time), not the odometry's
+  // twist: that is a measurement over a window of receive stamps, and a guest that stalls the
+  // simulator for a few ms between sampling the encoders and sending the frame puts 0.05 m/s of
+  // noise on it, which would be blamed on the limiter here (drive_constant_twist checks it).
+  truth_.record(true);
   command(0.5, 0.0);
-  ASSERT_TRUE(waitFor([&] { return odom_.get().twist.twist.linear.x > 0.49; }, kUmlTimeout));
-  const auto h = odom_.recorded();
-  odom_.record(false);
+  ASSERT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.49; }, kUmlTimeout));
+  const auto h = truth_.recorded();
+  truth_.record(false);
   // The limit in integrated form, so that the stamp jitter of single samples enters as a
   // velocity tolerance and is not divided by a short interval: for every pair of samples
   // i < j, v_j − v_i ≤ a_max·(t_j − t_i) + tolerance, where each of the two samples may be
