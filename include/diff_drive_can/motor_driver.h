@@ -20,8 +20,8 @@ namespace diff_drive_can {
 
 struct MotorDriverConfig {
   std::string interface = "can0";         ///< SocketCAN interface, 1..15 characters
-  uint8_t right_node_id = 1;              ///< node id of the right wheel's (D) controller, 1..127
-  uint8_t left_node_id = 2;               ///< node id of the left wheel's (E) controller, 1..127
+  int right_node_id = 1;                  ///< node id of the right wheel's (D) controller, 1..127
+  int left_node_id = 2;                   ///< node id of the left wheel's (E) controller, 1..127
   double heartbeat_timeout = 0.35;        ///< [s] a controller without heartbeat longer is offline
   double feedback_timeout = 0.1;          ///< [s] a wheel without feedback longer is offline
   int max_frames_per_call = 128;          ///< [frames] bound on the reads of one processIncoming()
@@ -31,8 +31,9 @@ struct MotorDriverConfig {
   /// sends return queue_full. 0: kernel default (hundreds of frames).
   int send_buffer_bytes = kSmallestSendBuffer;
 
-  /// One message per invalid parameter, naming it; empty when valid.
-  std::vector<std::string> validate() const;
+  /// One message per invalid parameter, named `prefix` + key ("/can/right_node_id = 0 must
+  /// be in 1..127", parameter_check.h); empty when valid. Includes SocketCanConfig's checks.
+  std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
 /// Copyable snapshot of one wheel's controller as seen from the bus.

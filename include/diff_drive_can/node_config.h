@@ -1,5 +1,7 @@
 // ROS parameter reading shared by the nodes: every value read is logged with the value used,
-// every invalid value is a ROS_FATAL naming the parameter (the node then exits non-zero).
+// every invalid value is one ROS_FATAL naming the parameter by its resolved key, in the one
+// format of parameter_check.h ("/robot1/can/right_node_id = 0 must be in 1..127"); the node
+// then exits with status 1. Each setting is checked once, by its struct's validate().
 // The robot model lives under `robot_model/` (config/robot.yaml) and the CAN link under
 // `can/` and `encoder/` (config/can.yaml), both in the robot's namespace.
 #pragma once
@@ -7,6 +9,7 @@
 #include <ros/ros.h>
 
 #include <string>
+#include <vector>
 
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/robot_parameters.h"
@@ -21,6 +24,12 @@ T readParam(const ros::NodeHandle& nh, const std::string& name, const T& default
   ROS_INFO_STREAM(nh.resolveName(name) << " = " << value << (given ? "" : " (default)"));
   return value;
 }
+
+/// The resolved namespace of nh (+ "sub/") as a key prefix for validate(): "/", "/robot1/can/".
+std::string keyPrefix(const ros::NodeHandle& nh, const std::string& sub = "");
+
+/// One ROS_FATAL per message (validate()'s output); true when there is none.
+bool reportInvalid(const std::vector<std::string>& errors);
 
 /// Reads a double that must be > 0 (or ≥ 0 when zero_ok); false (and ROS_FATAL) otherwise.
 bool readPositive(const ros::NodeHandle& nh, const std::string& name, double default_value,

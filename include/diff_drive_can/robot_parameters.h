@@ -14,11 +14,11 @@ namespace diff_drive_can {
 
 /// One DC motor with its gearbox, values on the motor shaft (datasheet values).
 struct MotorParameters {
-  double resistance = 2.0;         ///< armature resistance 1/ρ [Ω]
-  double torque_constant = 0.02;   ///< K, torque [N·m/A] = back-EMF constant [V·s/rad]
-  double rotor_inertia = 1.0e-5;   ///< J, rotor inertia [kg·m²]
-  double viscous_friction = 1.0e-5;///< β, viscous friction [N·m·s/rad]
-  double gear_ratio = 20.0;        ///< motor revolutions per wheel revolution [-]
+  double resistance = 2.0;           ///< armature resistance 1/ρ [Ω]
+  double torque_constant = 0.02;     ///< K, torque [N·m/A] = back-EMF constant [V·s/rad]
+  double rotor_inertia = 1.0e-5;     ///< J, rotor inertia [kg·m²]
+  double viscous_friction = 1.0e-5;  ///< β, viscous friction [N·m·s/rad]
+  double gear_ratio = 20.0;          ///< motor revolutions per wheel revolution [-]
 };
 
 /// Seed's per-wheel motor constants referred to the wheel axle through the gear ratio N:
@@ -33,16 +33,17 @@ WheelMotor wheelSideMotor(const MotorParameters& m);
 
 struct RobotParameters {
   DiffDriveGeometry geometry;
-  double mass = 5.0;               ///< m [kg]
-  double inertia = 0.10;           ///< J_θ about the vertical axis through the wheel axle centre [kg·m²]
+  double mass = 5.0;      ///< m [kg]
+  double inertia = 0.10;  ///< J_θ about the vertical axis through the wheel axle centre [kg·m²]
   double linear_friction = 0.5;    ///< β_L [N·s/m]
   double angular_friction = 0.05;  ///< β_θ [N·m·s/rad]
   MotorParameters motor_right;     ///< motor D
   MotorParameters motor_left;      ///< motor E
   double supply_voltage = 12.0;    ///< |E| limit [V]
 
-  /// One message per invalid parameter, naming it with its key path; empty when valid.
-  std::vector<std::string> validate() const;
+  /// One message per invalid parameter, naming it `prefix` + its key path
+  /// ("config/robot.yaml: body/mass = 0 must be > 0", parameter_check.h); empty when valid.
+  std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
 /// Looks up a number by key path ("body/mass"); returns false when the key is absent.
@@ -54,7 +55,8 @@ RobotParameters loadRobotParameters(const ParameterLookup& lookup,
                                     std::vector<std::string>* used = nullptr);
 
 /// Loads a YAML file (config/robot.yaml layout). Throws std::runtime_error naming the file
-/// when it cannot be read or a present key is not a number (start-up only, never in a loop).
+/// when it cannot be read or a present key is not a number ("config/robot.yaml: body/mass =
+/// 'heavy' must be a number"; start-up only, never in a loop). Does not validate().
 RobotParameters loadRobotParametersFromYaml(const std::string& path,
                                             std::vector<std::string>* used = nullptr);
 

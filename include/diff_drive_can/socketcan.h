@@ -112,8 +112,9 @@ struct SocketCanConfig {
   /// default (~200 kB, hundreds of frames). It bounds the frames a stalled device can hold.
   int send_buffer_bytes = 0;
 
-  /// One message per invalid parameter, naming it; empty when valid.
-  std::vector<std::string> validate() const;
+  /// One message per invalid parameter, named `prefix` + key ("interface = '' must be a CAN
+  /// interface name such as can0", parameter_check.h); empty when valid.
+  std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
 /// Copyable snapshot of a socket's state and counters (counters survive recover()).
@@ -156,7 +157,9 @@ class SocketCan {
 
   /// Opens a raw socket on config.interface (closing any previous one): filters, error
   /// mask, SO_TIMESTAMPNS, O_NONBLOCK, bind, then checks IFF_UP / IFF_RUNNING. Returns
-  /// status().sendable(). Start-up only (copies the config); see recover() for the loop.
+  /// status().sendable(). An invalid config is refused before any system call: state closed,
+  /// EINVAL, status().message naming its first validate() message. Start-up only (copies the
+  /// config); see recover() for the loop.
   bool open(const SocketCanConfig& config);
   /// Closes the socket (state closed); counters are kept.
   void close();

@@ -41,7 +41,8 @@ struct SpeedLimiterParameters {
   double max_jerk = 5.0;   ///< highest jerk [u/s³], > 0
 
   /// One message per invalid parameter, named as `prefix` + key ("linear/x/max_jerk = nan
-  /// is not a finite number"); empty when valid. NaN is refused even for a disabled limit.
+  /// must be finite", parameter_check.h); empty when valid. NaN is refused even for a
+  /// disabled limit.
   std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
@@ -89,8 +90,8 @@ struct TwistLimiterParameters {
   /// same factor so the turning radius v/ω is kept (e.g. a full-speed arc stays that arc).
   bool preserve_turning_radius = false;
 
-  /// Messages name "linear/x/..." and "angular/z/...".
-  std::vector<std::string> validate() const;
+  /// Messages name `prefix` + "linear/x/..." and "angular/z/..." (parameter_check.h).
+  std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
 class TwistLimiter {

@@ -49,8 +49,9 @@ struct Wheel {
   /// wheels, whose ω_r is then solved for like the castor's α' and the Swedish ω_rp.
   bool omega_r_measured = true;
 
-  /// One message per invalid parameter, naming the wheel and the parameter; empty when valid.
-  std::vector<std::string> validate() const;
+  /// One message per invalid parameter, named `prefix` + key (parameter_check.h; default
+  /// prefix "wheel '<name>': "); empty when valid. Angles are checked in radians.
+  std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
 /// The wheel's own rates that enter its constraints.

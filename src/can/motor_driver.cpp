@@ -2,39 +2,24 @@
 #include "diff_drive_can/motor_driver.h"
 
 #include <cmath>
-#include <cstdio>
+#include <limits>
+
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 namespace {
 
 int64_t secondsToNs(double seconds) { return std::llround(seconds * 1e9); }
 
-void appendTimeoutError(std::vector<std::string>& errors, const char* name, double value) {
-  if (!std::isfinite(value) || value <= 0.0) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "%s: %g s, expected a finite value > 0", name, value);
-    errors.push_back(buf);
-  }
-}
-
-void appendNodeError(std::vector<std::string>& errors, const char* name, uint8_t node_id) {
-  if (node_id < protocol::kMinNodeId || node_id > protocol::kMaxNodeId) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "%s: %u, expected %u..%u", name, node_id, protocol::kMinNodeId,
-                  protocol::kMaxNodeId);
-    errors.push_back(buf);
-  }
-}
-
 SocketCanConfig socketConfig(const MotorDriverConfig& config) {
   SocketCanConfig socket;
   socket.interface = config.interface;
   socket.error_mask = config.error_mask;
   socket.send_buffer_bytes = config.send_buffer_bytes;
-  for (uint8_t node : {config.right_node_id, config.left_node_id}) {
+  for (int node : {config.right_node_id, config.left_node_id}) {
     for (protocol::FrameType type : {protocol::FrameType::feedback, protocol::FrameType::heartbeat,
                                      protocol::FrameType::command}) {
-      socket.rx_ids.push_back(protocol::frameId(type, node));
+      socket.rx_ids.push_back(protocol::frameId(type, static_cast<uint8_t>(node)));
     }
   }
   return socket;
@@ -42,23 +27,21 @@ SocketCanConfig socketConfig(const MotorDriverConfig& config) {
 
 }  // namespace
 
-std::vector<std::string> MotorDriverConfig::validate() const {
-  std::vector<std::string> errors = socketConfig(*this).validate();
-  appendNodeError(errors, "right_node_id", right_node_id);
-  appendNodeError(errors, "left_node_id", left_node_id);
-  if (right_node_id == left_node_id) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "left_node_id: %u, equal to right_node_id", left_node_id);
-    errors.push_back(buf);
+std::vector<std::string> MotorDriverConfig::validate(const std::string& prefix) const {
+  ParameterCheck c(prefix);
+  const SocketCanConfig socket = socketConfig(*this);
+  c.append(socket.validate(prefix));
+  const std::size_t errors_before_ids = c.errors().size();
+  c.inRange("right_node_id", right_node_id, protocol::kMinNodeId, protocol::kMaxNodeId);
+  c.inRange("left_node_id", left_node_id, protocol::kMinNodeId, protocol::kMaxNodeId);
+  if (c.errors().size() == errors_before_ids) {
+    c.require("left_node_id", std::to_string(left_node_id), left_node_id != right_node_id,
+              "other than " + c.key("right_node_id"));
   }
-  appendTimeoutError(errors, "heartbeat_timeout", heartbeat_timeout);
-  appendTimeoutError(errors, "feedback_timeout", feedback_timeout);
-  if (max_frames_per_call < 1) {
-    char buf[128];
-    std::snprintf(buf, sizeof buf, "max_frames_per_call: %d, expected ≥ 1", max_frames_per_call);
-    errors.push_back(buf);
-  }
-  return errors;
+  c.positive("heartbeat_timeout", heartbeat_timeout);
+  c.positive("feedback_timeout", feedback_timeout);
+  c.inRange("max_frames_per_call", max_frames_per_call, 1, std::numeric_limits<int>::max());
+  return c.errors();
 }
 
 MotorDriver::MotorDriver(const MotorDriverConfig& config) : config_(config) {}

@@ -13,6 +13,9 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <limits>
+
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 
@@ -39,6 +42,12 @@ static_assert(kMaxFilterIds <= CAN_RAW_FILTER_MAX, "CAN_RAW_FILTER_MAX");
 namespace {
 
 bool isLinkErrno(int e) { return e == ENETDOWN || e == ENODEV || e == ENXIO; }
+
+std::string hex(uint32_t value) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "0x%X", value);
+  return buf;
+}
 
 }  // namespace
 
@@ -106,38 +115,20 @@ const char* toString(LinkState link) {
   return "unknown";
 }
 
-std::vector<std::string> SocketCanConfig::validate() const {
-  std::vector<std::string> errors;
-  char buf[160];
-  if (interface.empty()) {
-    errors.push_back("interface: empty; expected a CAN interface name such as can0");
-  } else if (interface.size() > kMaxInterfaceNameLength) {
-    std::snprintf(buf, sizeof buf, "interface: '%.40s' has %zu characters, at most %zu",
-                  interface.c_str(), interface.size(), kMaxInterfaceNameLength);
-    errors.push_back(buf);
-  }
-  if (rx_ids.size() > kMaxFilterIds) {
-    std::snprintf(buf, sizeof buf, "rx_ids: %zu identifiers, at most %zu", rx_ids.size(),
-                  kMaxFilterIds);
-    errors.push_back(buf);
-  }
+std::vector<std::string> SocketCanConfig::validate(const std::string& prefix) const {
+  ParameterCheck c(prefix);
+  c.require("interface", "''", !interface.empty(), "a CAN interface name such as can0");
+  c.require("interface", "'" + interface + "'", interface.size() <= kMaxInterfaceNameLength,
+            "at most " + std::to_string(kMaxInterfaceNameLength) + " characters (IFNAMSIZ - 1)");
+  c.require("rx_ids", std::to_string(rx_ids.size()) + " identifiers",
+            rx_ids.size() <= kMaxFilterIds, "at most " + std::to_string(kMaxFilterIds));
   for (uint32_t id : rx_ids) {
-    if (id > CAN_SFF_MASK) {
-      std::snprintf(buf, sizeof buf, "rx_ids: 0x%X is not a standard 11-bit identifier", id);
-      errors.push_back(buf);
-    }
+    c.require("rx_ids", hex(id), id <= CAN_SFF_MASK, "standard 11-bit identifiers");
   }
-  if ((error_mask & ~can_error::kAll) != 0) {
-    std::snprintf(buf, sizeof buf, "error_mask: 0x%X has bits outside CAN_ERR_MASK 0x%X",
-                  error_mask, can_error::kAll);
-    errors.push_back(buf);
-  }
-  if (send_buffer_bytes < 0) {
-    std::snprintf(buf, sizeof buf, "send_buffer_bytes: %d, expected ≥ 0 (0: kernel default)",
-                  send_buffer_bytes);
-    errors.push_back(buf);
-  }
-  return errors;
+  c.require("error_mask", hex(error_mask), (error_mask & ~can_error::kAll) == 0,
+            "within CAN_ERR_MASK " + hex(can_error::kAll));
+  c.inRange("send_buffer_bytes", send_buffer_bytes, 0, std::numeric_limits<int>::max());
+  return c.errors();
 }
 
 int64_t toNs(const timespec& t) {
@@ -190,14 +181,6 @@ bool SocketCan::open(const SocketCanConfig& config) {
   config_ = config;
   name_valid_ = false;
   ifname_[0] = '\0';
-  if (config_.interface.empty()) {
-    setState(CanState::closed, EINVAL, "interface name is empty");
-    return false;
-  }
-  if (config_.interface.size() > kMaxInterfaceNameLength) {
-    setState(CanState::closed, ENAMETOOLONG, "interface name is longer than 15 characters");
-    return false;
-  }
   const std::vector<std::string> errors = config_.validate();
   if (!errors.empty()) {
     setState(CanState::closed, EINVAL, errors.front().c_str());

@@ -3,7 +3,8 @@
 #include "diff_drive_can/odometry.h"
 
 #include <cmath>
-#include <sstream>
+
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 
@@ -13,6 +14,7 @@ constexpr double kPi = 3.14159265358979323846;
 constexpr double kTwoPiHi = 6.283185307179586;       ///< 2π rounded to double [rad]
 constexpr double kTwoPiLo = 2.4492935982947064e-16;  ///< 2π − kTwoPiHi [rad]
 constexpr double kNanosecond = 1e-9;                 ///< [s/ns]
+constexpr double kMinVelocityWindow = 1e-6;          ///< [s] shortest twist window (1000 ns)
 
 /// sinc(h) = sin(h)/h, by its Taylor series 1 − h²/6 + h⁴/120 near 0.
 double sinc(double h) {
@@ -40,33 +42,17 @@ void addCompensated(double& sum, double& c, double v) {
   sum = t;
 }
 
-void check(std::vector<std::string>& errors, const std::string& key, double value,
-           bool may_be_zero) {
-  std::ostringstream msg;
-  if (!std::isfinite(value)) {
-    msg << key << " = " << value << " is not a finite number";
-  } else if (may_be_zero ? value < 0.0 : value <= 0.0) {
-    msg << key << " = " << value << " must be " << (may_be_zero ? ">= 0" : "> 0");
-  } else {
-    return;
-  }
-  errors.push_back(msg.str());
-}
-
 }  // namespace
 
 std::vector<std::string> OdometryParameters::validate(const std::string& prefix) const {
-  std::vector<std::string> e;
-  check(e, prefix + "wheel_radius_right", geometry.r_D, false);
-  check(e, prefix + "wheel_radius_left", geometry.r_E, false);
-  check(e, prefix + "wheel_separation", geometry.b, false);
-  check(e, prefix + "velocity_window", velocity_window, false);
-  if (std::isfinite(velocity_window) && velocity_window > 0.0 && velocity_window < 1e-6) {
-    e.push_back(prefix + "velocity_window must be >= 1e-6 s");
-  }
-  check(e, prefix + "encoder_resolution", encoder_resolution, true);
-  check(e, prefix + "slip_variance_rate", slip_variance_rate, true);
-  return e;
+  ParameterCheck c(prefix);
+  c.positive("wheel_radius_right", geometry.r_D);
+  c.positive("wheel_radius_left", geometry.r_E);
+  c.positive("wheel_separation", geometry.b);
+  c.atLeast("velocity_window", velocity_window, kMinVelocityWindow);
+  c.nonNegative("encoder_resolution", encoder_resolution);
+  c.nonNegative("slip_variance_rate", slip_variance_rate);
+  return c.errors();
 }
 
 Odometry::Odometry(const OdometryParameters& params)

@@ -1,8 +1,9 @@
 // Loading and validation of the seed model's parameters (RobotParameters).
 #include "diff_drive_can/robot_parameters.h"
 
-#include <cmath>
 #include <sstream>
+
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 
@@ -61,22 +62,14 @@ double* fieldFor(RobotParameters& p, const std::string& key) {
 
 }  // namespace
 
-std::vector<std::string> RobotParameters::validate() const {
-  std::vector<std::string> errors;
+std::vector<std::string> RobotParameters::validate(const std::string& prefix) const {
+  ParameterCheck c(prefix);
   RobotParameters copy = *this;
   forEachEntry([&](const char* key, bool may_be_zero) {
     const double v = *fieldFor(copy, key);
-    std::ostringstream msg;
-    if (!std::isfinite(v)) {
-      msg << key << " = " << v << " is not a finite number";
-    } else if (may_be_zero ? v < 0.0 : v <= 0.0) {
-      msg << key << " = " << v << " must be " << (may_be_zero ? ">= 0" : "> 0");
-    } else {
-      return;
-    }
-    errors.push_back(msg.str());
+    may_be_zero ? c.nonNegative(key, v) : c.positive(key, v);
   });
-  return errors;
+  return c.errors();
 }
 
 RobotParameters loadRobotParameters(const ParameterLookup& lookup, std::vector<std::string>* used) {

@@ -5,6 +5,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/robot_parameters.h"
 
 namespace diff_drive_can {
@@ -30,7 +31,10 @@ RobotParameters loadRobotParametersFromYaml(const std::string& path,
         try {
           value = chain.back().as<double>();
         } catch (const YAML::Exception&) {
-          throw std::runtime_error(path + ": '" + key + "' is not a number");
+          ParameterCheck c(path + ": ");
+          const YAML::Node& node = chain.back();
+          c.fail(key, node.IsScalar() ? "'" + node.Scalar() + "'" : "(not a scalar)", "a number");
+          throw std::runtime_error(c.errors().front());
         }
         return true;
       },

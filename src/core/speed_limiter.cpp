@@ -5,7 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <sstream>
+
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 
@@ -48,39 +49,34 @@ Sample advanceUp(double v0, double a0, double v_goal, double j_up, double j_dn, 
   return {v1 + a_p * T2 + a_p * t3 - 0.5 * j_dn * t3 * t3, a_p - j_dn * t3};
 }
 
-void check(std::vector<std::string>& errors, const std::string& prefix, const char* key,
-           double value, bool enabled, const char* sign_rule, bool sign_ok) {
-  std::ostringstream msg;
-  if (std::isnan(value) || (enabled && !std::isfinite(value))) {
-    msg << prefix << key << " = " << value << " is not a finite number";
-  } else if (enabled && !sign_ok) {
-    msg << prefix << key << " = " << value << " must be " << sign_rule;
-  } else {
-    return;
-  }
-  errors.push_back(msg.str());
-}
-
 }  // namespace
 
 std::vector<std::string> SpeedLimiterParameters::validate(const std::string& prefix) const {
-  std::vector<std::string> e;
-  const bool v = has_velocity_limits, a = has_acceleration_limits, j = has_jerk_limits;
-  check(e, prefix, "min_velocity", min_velocity, v, "<= 0 (the axis must be able to stop)",
-        min_velocity <= 0.0);
-  check(e, prefix, "max_velocity", max_velocity, v, ">= 0 (the axis must be able to stop)",
-        max_velocity >= 0.0);
-  check(e, prefix, "min_acceleration", min_acceleration, a, "< 0", min_acceleration < 0.0);
-  check(e, prefix, "max_acceleration", max_acceleration, a, "> 0", max_acceleration > 0.0);
-  check(e, prefix, "min_jerk", min_jerk, j, "< 0", min_jerk < 0.0);
-  check(e, prefix, "max_jerk", max_jerk, j, "> 0", max_jerk > 0.0);
-  if (v && min_velocity > max_velocity) {
-    std::ostringstream msg;
-    msg << prefix << "min_velocity = " << min_velocity << " must be <= " << prefix
-        << "max_velocity = " << max_velocity;
-    e.push_back(msg.str());
+  // min ≤ 0 ≤ max for every enabled limit, so min ≤ max needs no check of its own.
+  ParameterCheck c(prefix);
+  const char* kStop = "the axis must be able to stop";
+  if (has_velocity_limits) {
+    c.atMost("min_velocity", min_velocity, 0.0, kStop);
+    c.atLeast("max_velocity", max_velocity, 0.0, kStop);
+  } else {
+    c.notNaN("min_velocity", min_velocity);
+    c.notNaN("max_velocity", max_velocity);
   }
-  return e;
+  if (has_acceleration_limits) {
+    c.negative("min_acceleration", min_acceleration);
+    c.positive("max_acceleration", max_acceleration);
+  } else {
+    c.notNaN("min_acceleration", min_acceleration);
+    c.notNaN("max_acceleration", max_acceleration);
+  }
+  if (has_jerk_limits) {
+    c.negative("min_jerk", min_jerk);
+    c.positive("max_jerk", max_jerk);
+  } else {
+    c.notNaN("min_jerk", min_jerk);
+    c.notNaN("max_jerk", max_jerk);
+  }
+  return c.errors();
 }
 
 SpeedLimiter::SpeedLimiter(const SpeedLimiterParameters& params) : params_(params) {}
@@ -143,11 +139,11 @@ void SpeedLimiter::stepJerkLimited(double v_goal, double dt) {
   a_ = s.a;
 }
 
-std::vector<std::string> TwistLimiterParameters::validate() const {
-  std::vector<std::string> e = linear.validate("linear/x/");
-  const std::vector<std::string> e_angular = angular.validate("angular/z/");
-  e.insert(e.end(), e_angular.begin(), e_angular.end());
-  return e;
+std::vector<std::string> TwistLimiterParameters::validate(const std::string& prefix) const {
+  ParameterCheck c;
+  c.append(linear.validate(prefix + "linear/x/"));
+  c.append(angular.validate(prefix + "angular/z/"));
+  return c.errors();
 }
 
 TwistLimiter::TwistLimiter(const TwistLimiterParameters& params)

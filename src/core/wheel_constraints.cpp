@@ -2,10 +2,10 @@
 #include "diff_drive_can/wheel_constraints.h"
 
 #include <cmath>
-#include <sstream>
 #include <utility>
 
 #include "diff_drive_can/frames.h"
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 
@@ -25,30 +25,18 @@ const char* toString(WheelType type) {
   return "unknown";
 }
 
-std::vector<std::string> Wheel::validate() const {
-  std::vector<std::string> errors;
-  const auto check = [&](const char* key, double v, bool ok, const char* requirement) {
-    std::ostringstream msg;
-    msg << "wheel '" << name << "': " << key << " = " << v;
-    if (!std::isfinite(v)) {
-      msg << " is not a finite number";
-    } else if (!ok) {
-      msg << " must be " << requirement;
-    } else {
-      return;
-    }
-    errors.push_back(msg.str());
-  };
-  check("l", l, l >= 0.0, ">= 0");
-  check("phi", phi, true, "");
-  check("alpha", alpha, true, "");
-  check("r", r, r > 0.0, "> 0");
-  if (type == WheelType::kCastor) check("d", d, true, "");
+std::vector<std::string> Wheel::validate(const std::string& prefix) const {
+  ParameterCheck c(prefix.empty() ? "wheel '" + name + "': " : prefix);
+  c.nonNegative("l", l);
+  c.finite("phi", phi);
+  c.finite("alpha", alpha);
+  c.positive("r", r);
+  if (type == WheelType::kCastor) c.finite("d", d);
   if (type == WheelType::kSwedish) {
-    check("beta", beta, true, "");
-    check("r_rp", r_rp, r_rp > 0.0, "> 0");
+    c.finite("beta", beta);
+    c.positive("r_rp", r_rp);
   }
-  return errors;
+  return c.errors();
 }
 
 namespace {

@@ -4,36 +4,24 @@
 
 #include <algorithm>
 #include <cmath>
-#include <sstream>
 
 #include "diff_drive_can/diff_drive_kinematics.h"
+#include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/robot_dynamics.h"
 
 namespace diff_drive_can {
 
 namespace {
 
-void checkGain(std::vector<std::string>& errors, const std::string& key, double value) {
-  std::ostringstream msg;
-  if (!std::isfinite(value)) {
-    msg << key << " = " << value << " is not a finite number";
-  } else if (value < 0.0) {
-    msg << key << " = " << value << " must be >= 0";
-  } else {
-    return;
-  }
-  errors.push_back(msg.str());
-}
-
 double clamp(double value, double limit) { return std::min(std::max(value, -limit), limit); }
 
 }  // namespace
 
 std::vector<std::string> WheelSpeedControllerParameters::validate(const std::string& prefix) const {
-  std::vector<std::string> errors;
-  checkGain(errors, prefix + "kp", kp);
-  checkGain(errors, prefix + "ki", ki);
-  return errors;
+  ParameterCheck c(prefix);
+  c.nonNegative("kp", kp);
+  c.nonNegative("ki", ki);
+  return c.errors();
 }
 
 WheelSpeedController::WheelSpeedController(const RobotParameters& robot,

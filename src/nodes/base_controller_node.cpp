@@ -22,6 +22,7 @@
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/odometry.h"
+#include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/speed_limiter.h"
 #include "diff_drive_can/wheel_speed_controller.h"
 #include "diff_drive_can/wheel_state_conversion.h"
@@ -80,19 +81,14 @@ int main(int argc, char** argv) {
   pi.kp = readParam(pnh, "wheel_speed_controller/kp", pi.kp);
   pi.ki = readParam(pnh, "wheel_speed_controller/ki", pi.ki);
   pi.open_loop = readParam(pnh, "wheel_speed_controller/open_loop", pi.open_loop);
-  for (const std::string& e : limits.validate()) {
-    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
-    ok = false;
+  ok = reportInvalid(limits.validate(keyPrefix(pnh))) && ok;
+  ok = reportInvalid(pi.validate(keyPrefix(pnh, "wheel_speed_controller"))) && ok;
+  ParameterCheck supply(keyPrefix(nh, "robot_model"));
+  if (std::isfinite(robot.supply_voltage)) {  // otherwise loadRobotModel reported it
+    supply.atMost("supply_voltage", robot.supply_voltage, protocol::kMaxCommandVoltage,
+                  "the CAN protocol's largest command voltage");
   }
-  for (const std::string& e : pi.validate()) {
-    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
-    ok = false;
-  }
-  if (robot.supply_voltage > protocol::kMaxCommandVoltage) {
-    ROS_FATAL("robot_model/supply_voltage = %g V: the CAN protocol carries at most %g V",
-              robot.supply_voltage, protocol::kMaxCommandVoltage);
-    ok = false;
-  }
+  ok = reportInvalid(supply.errors()) && ok;
   if (!ok) return 1;
   if (cmd_vel_timeout == 0.0) ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
   // The controller's model uses the drive geometry (URDF, calibrated); the rest of the

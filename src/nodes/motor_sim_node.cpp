@@ -20,6 +20,7 @@
 
 #include "diff_drive_can/can_protocol.h"
 #include "diff_drive_can/node_config.h"
+#include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/simulated_base.h"
 #include "diff_drive_can/socketcan.h"
 
@@ -69,10 +70,11 @@ int main(int argc, char** argv) {
   cfg.publish_tf = readParam(pnh, "publish_tf", cfg.publish_tf);
   cfg.world_frame = readParam(pnh, "world_frame", cfg.world_frame);
   cfg.ground_truth_frame = readParam(pnh, "ground_truth_frame", cfg.ground_truth_frame);
-  if (ok && cfg.feedback_rate > cfg.inner_rate) {
-    ROS_FATAL("~feedback_rate (%.1f Hz) must not exceed ~inner_rate (%.1f Hz)",
-              cfg.feedback_rate, cfg.inner_rate);
-    ok = false;
+  if (ok) {
+    ParameterCheck rates(keyPrefix(pnh));
+    rates.atMost("feedback_rate", cfg.feedback_rate, cfg.inner_rate,
+                 rates.key("inner_rate") + " = " + ParameterCheck::text(cfg.inner_rate));
+    ok = reportInvalid(rates.errors());
   }
   if (!ok) return 1;
 

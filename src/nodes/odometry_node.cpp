@@ -15,10 +15,12 @@
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <cmath>
+#include <sstream>
 
 #include "diff_drive_can/drive_geometry_config.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/odometry.h"
+#include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
@@ -34,16 +36,19 @@ std::string stripLeadingSlash(std::string frame) {
 bool readDiagonal(const ros::NodeHandle& pnh, const std::string& name, std::vector<double>& d) {
   d.clear();
   if (!pnh.hasParam(name)) return true;
+  ParameterCheck c(keyPrefix(pnh));
   if (!pnh.getParam(name, d) || d.size() != 6) {
-    ROS_FATAL_STREAM(pnh.resolveName(name) << " must be a list of 6 numbers");
-    return false;
-  }
-  for (double v : d) {
-    if (!std::isfinite(v) || v < 0) {
-      ROS_FATAL_STREAM(pnh.resolveName(name) << " entries must be finite and >= 0");
-      return false;
+    XmlRpc::XmlRpcValue given;
+    pnh.getParam(name, given);
+    std::ostringstream text;
+    text << given;
+    c.fail(name, text.str(), "a list of 6 numbers");
+  } else {
+    for (std::size_t i = 0; i < d.size(); ++i) {
+      c.nonNegative(name + "[" + std::to_string(i) + "]", d[i]);
     }
   }
+  if (!reportInvalid(c.errors())) return false;
   ROS_INFO_STREAM(pnh.resolveName(name) << " given: fixed covariance instead of propagated");
   return true;
 }
@@ -62,8 +67,9 @@ int main(int argc, char** argv) {
   ok = loadDriveGeometry(nh, drive) && ok;
   OdometryParameters params;
   params.geometry = drive.geometry;
-  ok = readPositive(pnh, "velocity_window", params.velocity_window, params.velocity_window) && ok;
-  ok = readPositive(pnh, "slip_variance_rate", 1e-5, params.slip_variance_rate, true) && ok;
+  // velocity_window and slip_variance_rate are checked with the rest by params.validate().
+  params.velocity_window = readParam(pnh, "velocity_window", params.velocity_window);
+  params.slip_variance_rate = readParam(pnh, "slip_variance_rate", 1e-5);
   const std::string odom_frame = stripLeadingSlash(readParam<std::string>(pnh, "odom_frame_id", "odom"));
   const std::string base_frame =
       stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", "base_footprint"));
@@ -74,17 +80,21 @@ int main(int argc, char** argv) {
   std::vector<double> pose_cov, twist_cov;
   ok = readDiagonal(pnh, "pose_covariance_diagonal", pose_cov) && ok;
   ok = readDiagonal(pnh, "twist_covariance_diagonal", twist_cov) && ok;
-  if (odom_frame.empty() || base_frame.empty() || odom_frame == base_frame) {
-    ROS_FATAL("~odom_frame_id '%s' and ~base_frame_id '%s' must be distinct, non-empty frames",
-              odom_frame.c_str(), base_frame.c_str());
-    ok = false;
+  ParameterCheck frames(keyPrefix(pnh));
+  frames.require("odom_frame_id", "'" + odom_frame + "'", !odom_frame.empty(), "a frame id");
+  frames.require("base_frame_id", "'" + base_frame + "'", !base_frame.empty(), "a frame id");
+  if (frames.ok()) {
+    frames.require("base_frame_id", "'" + base_frame + "'", odom_frame != base_frame,
+                   "other than " + frames.key("odom_frame_id"));
   }
-  const TicksPerRadian tpr(robot, counts_per_rev);
-  params.encoder_resolution = 0.5 * (1.0 / tpr.right + 1.0 / tpr.left);
-  for (const std::string& e : params.validate("")) {
-    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
-    ok = false;
+  ok = reportInvalid(frames.errors()) && ok;
+  if (ok) {  // from robot_model/ and encoder/: when they were reported it stays 0, unchecked
+    const TicksPerRadian tpr(robot, counts_per_rev);
+    params.encoder_resolution = 0.5 * (1.0 / tpr.right + 1.0 / tpr.left);
   }
+  // The geometry comes from drive/ (checked above); velocity_window and slip_variance_rate
+  // are checked here, once.
+  ok = reportInvalid(params.validate(keyPrefix(pnh))) && ok;
   if (!ok) return 1;
   ROS_INFO("odometry: twist over a %.3f s window, i.e. delayed by about %.3f s",
            params.velocity_window, params.velocity_window / 2);

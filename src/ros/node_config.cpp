@@ -1,23 +1,35 @@
 // ROS parameters → validated configuration structs for the nodes (see node_config.h).
 #include "diff_drive_can/node_config.h"
 
-#include <cmath>
+#include <sstream>
+
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
+
+std::string keyPrefix(const ros::NodeHandle& nh, const std::string& sub) {
+  std::string ns = nh.getNamespace();
+  if (ns.empty() || ns.back() != '/') ns += '/';
+  return sub.empty() ? ns : ns + sub + "/";
+}
+
+bool reportInvalid(const std::vector<std::string>& errors) {
+  for (const std::string& e : errors) ROS_FATAL_STREAM(e);
+  return errors.empty();
+}
 
 bool readPositive(const ros::NodeHandle& nh, const std::string& name, double default_value,
                   double& value, bool zero_ok) {
   value = readParam(nh, name, default_value);
-  if (std::isfinite(value) && (zero_ok ? value >= 0.0 : value > 0.0)) return true;
-  ROS_FATAL_STREAM(nh.resolveName(name) << " = " << value << " must be a finite number "
-                                        << (zero_ok ? ">= 0" : "> 0"));
-  return false;
+  ParameterCheck c(keyPrefix(nh));
+  zero_ok ? c.nonNegative(name, value) : c.positive(name, value);
+  return reportInvalid(c.errors());
 }
 
 bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p) {
   const ros::NodeHandle model(nh, "robot_model");
+  ParameterCheck types(keyPrefix(model));
   std::vector<std::string> used;
-  bool parse_ok = true;
   p = loadRobotParameters(
       [&](const std::string& key, double& value) {
         if (!model.hasParam(key)) return false;
@@ -27,15 +39,18 @@ bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p) {
           value = as_int;
           return true;
         }
-        ROS_FATAL_STREAM(model.resolveName(key) << " is not a number");
-        parse_ok = false;
+        XmlRpc::XmlRpcValue given;
+        model.getParam(key, given);
+        std::ostringstream text;
+        text << "'" << given << "'";
+        types.fail(key, text.str(), "a number");
         return false;
       },
       &used);
-  for (const std::string& line : used) ROS_INFO_STREAM(model.resolveName("") << "/" << line);
-  const auto errors = p.validate();
-  for (const std::string& e : errors) ROS_FATAL_STREAM("invalid robot model parameter " << e);
-  return parse_ok && errors.empty();
+  for (const std::string& line : used) ROS_INFO_STREAM(keyPrefix(model) << line);
+  // A key that is not a number kept its (valid) default: one message for it, from `types`.
+  const bool types_ok = reportInvalid(types.errors());
+  return reportInvalid(p.validate(keyPrefix(model))) && types_ok;
 }
 
 bool loadEncoder(const ros::NodeHandle& nh, double& counts_per_rev) {
@@ -43,29 +58,14 @@ bool loadEncoder(const ros::NodeHandle& nh, double& counts_per_rev) {
 }
 
 bool loadCanLink(const ros::NodeHandle& nh, MotorDriverConfig& c, double& counts_per_rev) {
-  c.interface = readParam<std::string>(nh, "can/interface", c.interface);
-  const int right = readParam(nh, "can/right_node_id", static_cast<int>(c.right_node_id));
-  const int left = readParam(nh, "can/left_node_id", static_cast<int>(c.left_node_id));
-  bool ok = true;
-  for (const auto& id : {std::make_pair("can/right_node_id", right),
-                         std::make_pair("can/left_node_id", left)}) {
-    if (id.second < protocol::kMinNodeId || id.second > protocol::kMaxNodeId) {
-      ROS_FATAL_STREAM(nh.resolveName(id.first) << " = " << id.second << " must be in "
-                                                << int(protocol::kMinNodeId) << ".."
-                                                << int(protocol::kMaxNodeId));
-      ok = false;
-    }
-  }
-  c.right_node_id = static_cast<uint8_t>(right);
-  c.left_node_id = static_cast<uint8_t>(left);
-  ok = readPositive(nh, "can/heartbeat_timeout", c.heartbeat_timeout, c.heartbeat_timeout) && ok;
-  ok = readPositive(nh, "can/feedback_timeout", c.feedback_timeout, c.feedback_timeout) && ok;
-  ok = loadEncoder(nh, counts_per_rev) && ok;
-  for (const std::string& e : c.validate()) {
-    ROS_FATAL_STREAM("invalid CAN parameter " << e);
-    ok = false;
-  }
-  return ok;
+  const ros::NodeHandle can(nh, "can");
+  c.interface = readParam<std::string>(can, "interface", c.interface);
+  c.right_node_id = readParam(can, "right_node_id", c.right_node_id);
+  c.left_node_id = readParam(can, "left_node_id", c.left_node_id);
+  c.heartbeat_timeout = readParam(can, "heartbeat_timeout", c.heartbeat_timeout);
+  c.feedback_timeout = readParam(can, "feedback_timeout", c.feedback_timeout);
+  const bool encoder_ok = loadEncoder(nh, counts_per_rev);
+  return reportInvalid(c.validate(keyPrefix(can))) && encoder_ok;
 }
 
 }  // namespace diff_drive_can

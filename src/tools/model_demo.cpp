@@ -43,21 +43,21 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "model_demo: %s\n", e.what());
     return 1;
   }
-  const auto errors = p.validate();
-  for (const auto& e : errors) std::fprintf(stderr, "model_demo: invalid parameter: %s\n", e.c_str());
+  const auto errors = p.validate(std::string(argv[1]) + ": ");
+  for (const auto& e : errors) std::fprintf(stderr, "model_demo: %s\n", e.c_str());
   if (!(duration > 0)) std::fprintf(stderr, "model_demo: DURATION_S must be > 0\n");
   if (!errors.empty() || !(duration > 0)) return 1;
 
   const Eigen::Matrix2d M = M_V(p), B = B_V(p);
-  std::printf("M_V = [[%.4f, %.4f], [%.4f, %.4f]]   B_V = [[%.4f, %.4f], [%.4f, %.4f]]\n",
-              M(0, 0), M(0, 1), M(1, 0), M(1, 1), B(0, 0), B(0, 1), B(1, 0), B(1, 1));
+  std::printf("M_V = [[%.4f, %.4f], [%.4f, %.4f]]   B_V = [[%.4f, %.4f], [%.4f, %.4f]]\n", M(0, 0),
+              M(0, 1), M(1, 0), M(1, 1), B(0, 0), B(0, 1), B(1, 0), B(1, 1));
   const Eigen::Vector2d V_ss = steadyStateTwist(p, Eigen::Vector2d(6.0, 6.0));
   std::printf("steady state at E = [6 6] V: v = %.4f m/s, w = %.4f rad/s\n\n", V_ss(0), V_ss(1));
 
   const StateModel model = makeStateModel(p);
   constexpr double kDt = 0.001;  // [s] integration step
-  std::printf("%6s %7s %7s %8s %8s %8s %8s %8s\n", "t[s]", "e_D[V]", "e_E[V]", "v[m/s]",
-              "w[rad/s]", "x[m]", "y[m]", "th[rad]");
+  std::printf("%6s %7s %7s %8s %8s %8s %8s %8s\n", "t[s]", "e_D[V]", "e_E[V]", "v[m/s]", "w[rad/s]",
+              "x[m]", "y[m]", "th[rad]");
   StateVector x = StateVector::Zero();
   const int steps = static_cast<int>(duration / kDt + 0.5);
   for (int k = 0; k <= steps; ++k) {

@@ -174,11 +174,11 @@ TEST_F(CanBusTest, FramesOnTheBusHaveTheDocumentedIdsAndRates) {
     const auto& v = stamps[id];
     return v.size() < 2 ? 0.0 : (v.size() - 1) / (1e-9 * (v.back() - v.front()));
   };
-  const uint8_t nodes[2] = {link_.right_node_id, link_.left_node_id};
+  const int nodes[2] = {link_.right_node_id, link_.left_node_id};
   double feedback_rate = 200.0, heartbeat_rate = 10.0;
   ros::NodeHandle("motor_sim").param("feedback_rate", feedback_rate, feedback_rate);
   ros::NodeHandle("motor_sim").param("heartbeat_rate", heartbeat_rate, heartbeat_rate);
-  for (uint8_t n : nodes) {
+  for (int n : nodes) {
     const uint32_t cmd = protocol::kCommandBaseId + n, fb = protocol::kFeedbackBaseId + n,
                    hb = protocol::kHeartbeatBaseId + n;
     EXPECT_EQ(dlc[cmd], protocol::kCommandDlc);

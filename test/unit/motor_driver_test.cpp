@@ -166,25 +166,41 @@ TEST(MotorDriverConfig, DefaultsAreValid) {
   EXPECT_DOUBLE_EQ(c.feedback_timeout, 0.1);
 }
 
-TEST(MotorDriverConfig, ValidateNamesTheOffendingParameter) {
+TEST(MotorDriverConfig, ValidateGivesOneMessagePerBadSettingNamingItsKey) {
   struct Case {
     std::function<void(MotorDriverConfig&)> change;
     const char* name;
+    const char* message;  ///< with the prefix "/robot1/can/" the ROS layer passes
   };
   const std::vector<Case> cases = {
-      {[](MotorDriverConfig& c) { c.right_node_id = 0; }, "right_node_id"},
-      {[](MotorDriverConfig& c) { c.left_node_id = 128; }, "left_node_id"},
-      {[](MotorDriverConfig& c) { c.left_node_id = c.right_node_id; }, "left_node_id"},
-      {[](MotorDriverConfig& c) { c.heartbeat_timeout = std::nan(""); }, "heartbeat_timeout"},
-      {[](MotorDriverConfig& c) { c.feedback_timeout = 0.0; }, "feedback_timeout"},
-      {[](MotorDriverConfig& c) { c.max_frames_per_call = 0; }, "max_frames_per_call"},
-      {[](MotorDriverConfig& c) { c.interface = ""; }, "interface"},
-      {[](MotorDriverConfig& c) { c.interface = "sixteen_chars_xx"; }, "interface"},
-      {[](MotorDriverConfig& c) { c.send_buffer_bytes = -1; }, "send_buffer_bytes"},
+      {[](MotorDriverConfig& c) { c.right_node_id = 0; }, "right_node_id",
+       "/robot1/can/right_node_id = 0 must be in 1..127"},
+      {[](MotorDriverConfig& c) { c.left_node_id = 128; }, "left_node_id",
+       "/robot1/can/left_node_id = 128 must be in 1..127"},
+      // 257 would wrap to a valid 1 in a uint8_t: the id is checked before any narrowing.
+      {[](MotorDriverConfig& c) { c.left_node_id = 257; }, "left_node_id",
+       "/robot1/can/left_node_id = 257 must be in 1..127"},
+      {[](MotorDriverConfig& c) { c.left_node_id = c.right_node_id; }, "left_node_id",
+       "/robot1/can/left_node_id = 1 must be other than /robot1/can/right_node_id"},
+      {[](MotorDriverConfig& c) { c.heartbeat_timeout = std::nan(""); }, "heartbeat_timeout",
+       "/robot1/can/heartbeat_timeout = nan must be finite"},
+      {[](MotorDriverConfig& c) { c.feedback_timeout = 0.0; }, "feedback_timeout",
+       "/robot1/can/feedback_timeout = 0 must be > 0"},
+      {[](MotorDriverConfig& c) { c.max_frames_per_call = 0; }, "max_frames_per_call",
+       "/robot1/can/max_frames_per_call = 0 must be in 1..2147483647"},
+      {[](MotorDriverConfig& c) { c.interface = ""; }, "interface",
+       "/robot1/can/interface = '' must be a CAN interface name such as can0"},
+      {[](MotorDriverConfig& c) { c.interface = "sixteen_chars_xx"; }, "interface",
+       "/robot1/can/interface = 'sixteen_chars_xx' must be at most 15 characters (IFNAMSIZ - 1)"},
+      {[](MotorDriverConfig& c) { c.send_buffer_bytes = -1; }, "send_buffer_bytes",
+       "/robot1/can/send_buffer_bytes = -1 must be in 0..2147483647"},
   };
   for (const Case& k : cases) {
     MotorDriverConfig c;
     k.change(c);
+    const std::vector<std::string> prefixed = c.validate("/robot1/can/");
+    ASSERT_EQ(prefixed.size(), 1u) << k.name;
+    EXPECT_EQ(prefixed[0], k.message);
     const std::vector<std::string> errors = c.validate();
     EXPECT_TRUE(hasMessageWith(errors, k.name)) << k.name;
     MotorDriver driver(c);

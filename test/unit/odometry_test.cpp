@@ -41,12 +41,12 @@ TEST(OdometryParameters, ValidateNamesTheOffendingParameter) {
   p.velocity_window = 0.0;
   auto e = p.validate();
   ASSERT_EQ(e.size(), 1u);
-  EXPECT_EQ(e[0], "odometry/velocity_window = 0 must be > 0");
+  EXPECT_EQ(e[0], "odometry/velocity_window = 0 must be >= 1e-06");
   p = params();
   p.geometry.b = std::numeric_limits<double>::quiet_NaN();
   e = p.validate();
   ASSERT_EQ(e.size(), 1u);
-  EXPECT_EQ(e[0], "odometry/wheel_separation = nan is not a finite number");
+  EXPECT_EQ(e[0], "odometry/wheel_separation = nan must be finite");
   p = params();
   p.encoder_resolution = -1.0;
   EXPECT_EQ(p.validate()[0], "odometry/encoder_resolution = -1 must be >= 0");

@@ -1,10 +1,10 @@
 // Loading config/robot.yaml and validating RobotParameters (bad values are named, not clamped).
+#include "diff_drive_can/robot_parameters.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
-
-#include "diff_drive_can/robot_parameters.h"
 
 using namespace diff_drive_can;
 
@@ -25,11 +25,11 @@ TEST(RobotParameters, InvalidValuesAreNamed) {
   p.motor_left.resistance = -1.0;
   p.mass = std::nan("");
   p.linear_friction = 0.0;  // zero friction is physical
-  const auto errors = p.validate();
+  const auto errors = p.validate("/robot1/robot_model/");
   ASSERT_EQ(errors.size(), 3u);
-  EXPECT_NE(errors[0].find("geometry/wheel_separation"), std::string::npos);
-  EXPECT_NE(errors[1].find("body/mass"), std::string::npos);
-  EXPECT_NE(errors[2].find("motors/left/resistance"), std::string::npos);
+  EXPECT_EQ(errors[0], "/robot1/robot_model/geometry/wheel_separation = 0 must be > 0");
+  EXPECT_EQ(errors[1], "/robot1/robot_model/body/mass = nan must be finite");
+  EXPECT_EQ(errors[2], "/robot1/robot_model/motors/left/resistance = -1 must be > 0");
 }
 
 TEST(RobotParameters, YamlErrorsNameTheFileAndKey) {
@@ -39,7 +39,7 @@ TEST(RobotParameters, YamlErrorsNameTheFileAndKey) {
     loadRobotParametersFromYaml(path);
     FAIL() << "a non-numeric mass must be refused";
   } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("body/mass"), std::string::npos) << e.what();
+    EXPECT_EQ(std::string(e.what()), path + ": body/mass = 'heavy' must be a number");
   }
   EXPECT_THROW(loadRobotParametersFromYaml("/nonexistent/robot.yaml"), std::runtime_error);
 }

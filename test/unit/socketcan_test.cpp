@@ -167,19 +167,25 @@ TEST(SocketCanConfig, ValidateNamesTheParameter) {
   EXPECT_TRUE(SocketCanConfig().validate().empty());
   SocketCanConfig c;
   c.interface = "";
-  ASSERT_EQ(c.validate().size(), 1u);
-  EXPECT_NE(c.validate()[0].find("interface"), std::string::npos);
+  ASSERT_EQ(c.validate("/can/").size(), 1u);
+  EXPECT_EQ(c.validate("/can/")[0],
+            "/can/interface = '' must be a CAN interface name such as can0");
   c.interface = "a_name_of_16_chr";
   ASSERT_EQ(c.validate().size(), 1u);
-  EXPECT_NE(c.validate()[0].find("interface"), std::string::npos);
+  EXPECT_EQ(c.validate()[0],
+            "interface = 'a_name_of_16_chr' must be at most 15 characters (IFNAMSIZ - 1)");
   c = SocketCanConfig();
   c.rx_ids = {0x181, 0x800};
   ASSERT_EQ(c.validate().size(), 1u);
-  EXPECT_NE(c.validate()[0].find("rx_ids: 0x800"), std::string::npos);
+  EXPECT_EQ(c.validate()[0], "rx_ids = 0x800 must be standard 11-bit identifiers");
   c = SocketCanConfig();
   c.error_mask = 0x20000000;
   ASSERT_EQ(c.validate().size(), 1u);
-  EXPECT_NE(c.validate()[0].find("error_mask"), std::string::npos);
+  EXPECT_EQ(c.validate()[0], "error_mask = 0x20000000 must be within CAN_ERR_MASK 0x1FFFFFFF");
+  c = SocketCanConfig();
+  c.send_buffer_bytes = -1;
+  ASSERT_EQ(c.validate().size(), 1u);
+  EXPECT_EQ(c.validate()[0], "send_buffer_bytes = -1 must be in 0..2147483647");
 }
 
 TEST(SocketCan, ClosedSocketRefusesEverything) {
@@ -216,8 +222,8 @@ TEST(SocketCan, TooLongOrEmptyNameIsRejectedBeforeAnySyscall) {
   config.interface = "this_name_is_far_too_long_for_ifnamsiz";
   EXPECT_FALSE(can.open(config));
   EXPECT_EQ(can.status().state, CanState::closed);
-  EXPECT_EQ(can.status().error_code, ENAMETOOLONG);
-  EXPECT_NE(std::string(can.status().message).find("longer than 15"), std::string::npos);
+  EXPECT_EQ(can.status().error_code, EINVAL);
+  EXPECT_NE(std::string(can.status().message).find("at most 15 characters"), std::string::npos);
   EXPECT_NE(std::string(can.status().message).find("this_name_is_far"), std::string::npos);
   EXPECT_EQ(can.fd(), -1);
   EXPECT_FALSE(can.recover());

@@ -85,10 +85,11 @@ TEST(SpeedLimiterParameters, ValidateNamesTheOffendingParameter) {
   bad.max_acceleration = 0.0;
   EXPECT_TRUE(mentions(bad.validate("linear/x/"), "linear/x/max_acceleration"));
   bad = p;
-  bad.min_velocity = 0.5;
+  bad.min_velocity = 0.5;  // above max_velocity too, but min ≤ 0 ≤ max says it all: one message
   bad.max_velocity = 0.2;
   const auto e = bad.validate("angular/z/");
-  EXPECT_TRUE(mentions(e, "angular/z/min_velocity = 0.5 must be <= angular/z/max_velocity"));
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0], "angular/z/min_velocity = 0.5 must be <= 0 (the axis must be able to stop)");
   bad = p;
   bad.max_jerk = -1.0;
   EXPECT_TRUE(mentions(bad.validate(), "max_jerk"));

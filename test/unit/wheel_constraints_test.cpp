@@ -18,7 +18,6 @@ using diff_drive_can::test::uniform;
 
 namespace {
 
-
 Eigen::RowVector3d row(double a, double b, double c) { return Eigen::RowVector3d(a, b, c); }
 
 Eigen::Vector3d randomTwist() {
@@ -264,5 +263,5 @@ TEST(WheelValidate, NamesTheWheelAndTheParameter) {
   w.phi = NAN;
   errors = w.validate();
   ASSERT_EQ(errors.size(), 1u);
-  EXPECT_NE(errors[0].find("phi = nan is not a finite number"), std::string::npos);
+  EXPECT_NE(errors[0].find("wheel 'omni': phi = nan must be finite"), std::string::npos);
 }

@@ -67,7 +67,7 @@ TEST(WheelSpeedControllerParameters, ValidateNamesTheOffendingParameter) {
   g = gains(0.5, std::numeric_limits<double>::quiet_NaN());
   e = g.validate("base/");
   ASSERT_EQ(e.size(), 1u);
-  EXPECT_EQ(e[0], "base/ki = nan is not a finite number");
+  EXPECT_EQ(e[0], "base/ki = nan must be finite");
 }
 
 TEST(WheelSpeedController, WheelReferenceByHand) {
