@@ -8,97 +8,128 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra)
 
+# The ROS packages the package builds against; the same list (but message_generation, a build
+# tool) is exported as CATKIN_DEPENDS and named in package.xml.
 set(ROS_DEPS roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs tf2 tf2_ros tf2_msgs
-             urdf diagnostic_updater diagnostic_msgs message_generation)
-find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS})
+             urdf diagnostic_updater diagnostic_msgs)
+find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML_CPP REQUIRED yaml-cpp)
 find_package(urdfdom REQUIRED)
 
-file(GLOB MSG_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/msg ${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg)
-add_message_files(FILES ${MSG_FILES})
-file(GLOB SRV_FILES RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}/srv ${CMAKE_CURRENT_SOURCE_DIR}/srv/*.srv)
-if(SRV_FILES)
-  add_service_files(FILES ${SRV_FILES})
-endif()
+add_message_files(FILES ControllerState.msg WheelState.msg WheelStates.msg WheelVoltages.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES diff_drive_can_core diff_drive_can_socketcan
-  CATKIN_DEPENDS roscpp std_msgs geometry_msgs nav_msgs sensor_msgs tf2_ros message_runtime
-  DEPENDS EIGEN3)
+  LIBRARIES diff_drive_can_core diff_drive_can_config diff_drive_can_socketcan diff_drive_can_ros
+  CATKIN_DEPENDS ${ROS_DEPS} message_runtime
+  DEPENDS EIGEN3 YAML_CPP urdfdom)
 
-include_directories(include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIR} ${YAML_CPP_INCLUDE_DIRS}
-                    ${urdfdom_INCLUDE_DIRS})
+include_directories(include ${EIGEN3_INCLUDE_DIR})
 
-# Layer 1: the ROS-free core (kinematics, dynamics, wheel model, odometry, controller, CAN protocol).
-file(GLOB CORE_SOURCES CONFIGURE_DEPENDS src/core/*.cpp)
-add_library(diff_drive_can_core ${CORE_SOURCES})
-target_link_libraries(diff_drive_can_core ${YAML_CPP_LIBRARIES} ${urdfdom_LIBRARIES})
+# Layer 1: the ROS-free core (kinematics, dynamics, wheel model, odometry, controller, CAN
+# protocol). Eigen only.
+add_library(diff_drive_can_core
+  src/core/can_frame_text.cpp
+  src/core/can_protocol.cpp
+  src/core/dc_motor.cpp
+  src/core/diff_drive_kinematics.cpp
+  src/core/efforts.cpp
+  src/core/frames.cpp
+  src/core/odometry.cpp
+  src/core/parameter_check.cpp
+  src/core/robot_constraints.cpp
+  src/core/robot_dynamics.cpp
+  src/core/robot_parameters.cpp
+  src/core/simulated_base.cpp
+  src/core/speed_limiter.cpp
+  src/core/state_equation.cpp
+  src/core/wheel_constraints.cpp
+  src/core/wheel_speed_controller.cpp)
+
+# Layer 1b: the core's file loaders, config/*.yaml (yaml-cpp) and URDF (urdfdom), kept out of
+# the core so that it links Eigen only.
+add_library(diff_drive_can_config
+  src/core/robot_parameters_yaml.cpp
+  src/core/urdf_geometry.cpp)
+target_include_directories(diff_drive_can_config PRIVATE ${YAML_CPP_INCLUDE_DIRS}
+                           ${urdfdom_INCLUDE_DIRS})
+target_link_libraries(diff_drive_can_config diff_drive_can_core ${YAML_CPP_LIBRARIES}
+                      ${urdfdom_LIBRARIES})
 
 # Layer 2: SocketCAN and the motor-controller driver (Linux, no ROS).
-file(GLOB CAN_SOURCES CONFIGURE_DEPENDS src/can/*.cpp)
-add_library(diff_drive_can_socketcan ${CAN_SOURCES})
+add_library(diff_drive_can_socketcan
+  src/can/motor_driver.cpp
+  src/can/socketcan.cpp)
 target_link_libraries(diff_drive_can_socketcan diff_drive_can_core)
 
-# Layer 3: ROS glue shared by the nodes (parameters, message conversion).
-file(GLOB ROS_SOURCES CONFIGURE_DEPENDS src/ros/*.cpp)
-if(ROS_SOURCES)
-  add_library(diff_drive_can_ros ${ROS_SOURCES})
-  add_dependencies(diff_drive_can_ros ${PROJECT_NAME}_generate_messages_cpp)
-  target_link_libraries(diff_drive_can_ros diff_drive_can_socketcan diff_drive_can_core ${catkin_LIBRARIES})
-  set(ROS_GLUE diff_drive_can_ros)
-endif()
+# Layer 3: ROS glue shared by the nodes (parameters, URDF from robot_description, messages).
+add_library(diff_drive_can_ros
+  src/ros/drive_geometry_config.cpp
+  src/ros/node_config.cpp
+  src/ros/wheel_state_conversion.cpp)
+target_include_directories(diff_drive_can_ros PUBLIC ${catkin_INCLUDE_DIRS})
+add_dependencies(diff_drive_can_ros ${PROJECT_NAME}_generate_messages_cpp)
+target_link_libraries(diff_drive_can_ros diff_drive_can_socketcan diff_drive_can_config
+                      diff_drive_can_core ${catkin_LIBRARIES})
 
-# Nodes (src/nodes/<name>_node.cpp → <name>) and tools (src/tools/<name>.cpp → <name>).
-file(GLOB NODE_SOURCES CONFIGURE_DEPENDS src/nodes/*_node.cpp)
-foreach(src ${NODE_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  string(REGEX REPLACE "_node$" "" name ${name})
-  add_executable(${name} ${src})
+# Nodes: src/nodes/<name>_node.cpp → <name>.
+foreach(name base_controller can_driver motor_sim odometry)
+  add_executable(${name} src/nodes/${name}_node.cpp)
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-  target_link_libraries(${name} ${ROS_GLUE} diff_drive_can_socketcan diff_drive_can_core ${catkin_LIBRARIES})
-  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
-endforeach()
-file(GLOB TOOL_SOURCES CONFIGURE_DEPENDS src/tools/*.cpp)
-foreach(src ${TOOL_SOURCES})
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_core)
-  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  target_link_libraries(${name} diff_drive_can_ros)
 endforeach()
 
-install(TARGETS diff_drive_can_core diff_drive_can_socketcan
+# Tools: src/tools/<name>.cpp → <name>.
+add_executable(bench_core src/tools/bench_core.cpp)
+target_link_libraries(bench_core diff_drive_can_socketcan diff_drive_can_core)
+add_executable(model_demo src/tools/model_demo.cpp)
+target_link_libraries(model_demo diff_drive_can_config)
+add_executable(wheel_model src/tools/wheel_model.cpp)
+target_include_directories(wheel_model PRIVATE ${YAML_CPP_INCLUDE_DIRS})
+target_link_libraries(wheel_model diff_drive_can_config ${YAML_CPP_LIBRARIES})
+
+install(TARGETS diff_drive_can_core diff_drive_can_config diff_drive_can_socketcan
+                diff_drive_can_ros
         ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
-        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+        LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+        RUNTIME DESTINATION ${CATKIN_GLOBAL_BIN_DESTINATION})
+install(TARGETS base_controller can_driver motor_sim odometry bench_core model_demo wheel_model
+        RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY launch urdf config doc DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
-file(GLOB SCRIPTS scripts/*.py)
-catkin_install_python(PROGRAMS ${SCRIPTS} DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+install(DIRECTORY config doc launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The msg files are installed by add_message_files (share/diff_drive_can/msg).
+catkin_install_python(PROGRAMS
+  scripts/decode_candump.py
+  scripts/drive_path.py
+  scripts/plot_run.py
+  scripts/summarize_results.py
+  scripts/teleop_keyboard.py
+  DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
-  # Unit tests of the core and the CAN layer: test/unit/<name>_test.cpp → gtest <name>_test.
-  file(GLOB UNIT_TESTS CONFIGURE_DEPENDS test/unit/*_test.cpp)
-  foreach(src ${UNIT_TESTS})
-    get_filename_component(name ${src} NAME_WE)
-    catkin_add_gtest(${name} ${src})
-    target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_core gtest_main)
+  # Unit tests of the core, its loaders and the CAN layer: test/unit/<name>.cpp → gtest <name>.
+  foreach(name
+      can_dbc_test can_protocol_test dynamics_test efforts_test kinematics_test motor_driver_test
+      odometry_test parameter_check_test robot_constraints_test robot_parameters_test
+      simulated_base_test socketcan_test speed_limiter_test state_equation_test
+      urdf_geometry_test wheel_constraints_test wheel_speed_controller_test)
+    catkin_add_gtest(${name} test/unit/${name}.cpp)
+    target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_config
+                          diff_drive_can_core gtest_main)
     target_compile_definitions(${name} PRIVATE PACKAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
-  file(GLOB ROSTEST_NODES CONFIGURE_DEPENDS test/rostest/*_node.cpp)
-  foreach(src ${ROSTEST_NODES})
-    get_filename_component(name ${src} NAME_WE)
-    catkin_add_executable_with_gtest(${name} ${src} EXCLUDE_FROM_ALL)
-    add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
-    target_link_libraries(${name} ${ROS_GLUE} diff_drive_can_socketcan diff_drive_can_core ${catkin_LIBRARIES})
-    add_dependencies(tests ${name})
+  foreach(name can_bus drive timeout_disabled two_robots)
+    catkin_add_executable_with_gtest(${name}_node test/rostest/${name}_node.cpp EXCLUDE_FROM_ALL)
+    add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp)
+    target_link_libraries(${name}_node diff_drive_can_ros)
+    add_dependencies(tests ${name}_node)
   endforeach()
-  file(GLOB ROSTESTS CONFIGURE_DEPENDS test/rostest/*.test)
-  foreach(t ${ROSTESTS})
-    add_rostest(${t})
+  foreach(name can_bus candump_dbc drive timeout_disabled two_robots)
+    add_rostest(test/rostest/${name}.test)
   endforeach()
 endif()
