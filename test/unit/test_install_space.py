@@ -1,18 +1,18 @@
 #!/usr/bin/env python3
-"""The install space runs: `cmake --install` of the existing build into a temporary directory
-(DESTDIR), then, with an environment that knows only that install space (no devel space, no
-source tree):
+"""The install space runs. `cmake --install` of the existing build (scripts/setup; nothing is
+compiled) into a temporary directory, then, in an environment that knows only that install
+space (no devel space, no source tree):
 
-- every library, node, tool, script, message, launch file, config and URDF is installed;
-- `roslaunch --dump-params diff_drive_can base.launch` resolves the installed launch file,
-  its config/*.yaml and the URDF;
-- `rosrun diff_drive_can base_controller`, given those parameters and a missing CAN
-  interface, exits 1 with its FATAL naming the interface, not with a loader error;
-- a bad CAN node id gives exactly one FATAL naming the ROS key, and exit 1.
+- every library, node, tool, script, message, launch file, config and the URDF is installed,
+  and the core library links no yaml-cpp, urdfdom or ROS;
+- `roslaunch diff_drive_can base.launch can_interface:=nonexistent0` loads the installed
+  config/*.yaml and URDF and starts the installed base_controller, which exits 1 with its
+  FATAL naming the interface, not with a loader error;
+- a CAN node id of 0 gives exactly one FATAL naming the ROS key, and exit 1.
 
-It reuses the build in _build/ws/build (scripts/setup); nothing is compiled. base_controller
-reads its parameters from a master, so the test starts its own bare `rosmaster --core` on a
-free port (no rosout node, no roslaunch), which is up in a few seconds even in user-mode-linux.
+The nodes read their parameters from a master: the test starts its own bare
+`rosmaster --core` on a free port (no rosout node, no roscore), so roslaunch uses it instead
+of starting roscore, which takes 20-40 s in user-mode-linux.
 Alone: /usr/bin/python3 -m pytest -q test/unit/test_install_space.py
 """
 import os
@@ -25,31 +25,15 @@ import time
 import xmlrpc.client
 
 import pytest
-import yaml
 
 REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 BUILD = os.path.join(REPO, "_build", "ws", "build")
 PKG = "diff_drive_can"
-MASTER_DEADLINE_S = 120  # rosmaster needs seconds in user-mode-linux (python start ~2 s)
-NODE_DEADLINE_S = 120  # base_controller reads ~60 parameters over XML-RPC, then exits
-LAUNCH_DEADLINE_S = 180  # roslaunch --dump-params runs rospack and xacro-free parsing
+CALLER = "/test_install_space"
+MASTER_DEADLINE_S = 120  # rosmaster is up in ~15 s in user-mode-linux (python start, imports)
+LAUNCH_DEADLINE_S = 240  # roslaunch: parse, ~60 parameters, two nodes, shutdown (~40 s in UML)
+NODE_DEADLINE_S = 120  # base_controller: ~60 parameters over XML-RPC, then exit
 LOADER_ERROR = "error while loading shared libraries"
-
-
-def run(cmd, env, timeout, check=False):
-    """Runs cmd (a list) under bash with `env`; returns the CompletedProcess (text)."""
-    result = subprocess.run(cmd, env=env, timeout=timeout, stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, universal_newlines=True)
-    if check:
-        assert result.returncode == 0, "%s exited %d:\n%s" % (cmd, result.returncode,
-                                                              result.stdout)
-    return result
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("localhost", 0))
-        return s.getsockname()[1]
 
 
 def configured_prefix():
@@ -61,11 +45,23 @@ def configured_prefix():
     raise AssertionError("no CMAKE_INSTALL_PREFIX in %s/CMakeCache.txt" % BUILD)
 
 
+def run(cmd, env, timeout):
+    """Runs cmd (a list) with `env`; returns the CompletedProcess, stdout and stderr merged."""
+    return subprocess.run(cmd, env=env, timeout=timeout, stdout=subprocess.PIPE,
+                          stderr=subprocess.STDOUT, universal_newlines=True)
+
+
+def fatal_lines(output):
+    """The ROS_FATAL lines of a node's output, without colour codes."""
+    plain = re.sub(r"\x1b\[[0-9;]*m", "", output)
+    return [line for line in plain.splitlines() if "[FATAL]" in line]
+
+
 @pytest.fixture(scope="module")
 def prefix():
-    """The install space, staged under a temporary DESTDIR: `cmake --install --prefix` would
-    move the package's files but not catkin's setup.bash, whose destination is absolute, and
-    setup.bash finds its workspace from its own location, so the staged copy is complete."""
+    """The install space, staged under a temporary DESTDIR. (`cmake --install --prefix` would
+    move the package's files but not catkin's setup.bash, whose destination is absolute;
+    setup.bash finds its workspace from its own location, so the staged copy is complete.)"""
     assert os.path.isfile(os.path.join(BUILD, "cmake_install.cmake")), \
         "no build in %s: run scripts/setup first" % BUILD
     root = tempfile.mkdtemp(prefix="diff_drive_can_install.")
@@ -83,30 +79,27 @@ def prefix():
 def env(prefix):
     """The environment of a user who sourced only <prefix>/setup.bash."""
     home = tempfile.mkdtemp(prefix="diff_drive_can_ros_home.")
-    clean = {"PATH": "/usr/bin:/bin:/usr/sbin:/sbin", "HOME": os.environ.get("HOME", "/root"),
-             "LANG": "C.UTF-8", "ROS_HOME": home, "ROS_LOG_DIR": os.path.join(home, "log"),
-             "ROS_HOSTNAME": "localhost", "PYTHONDONTWRITEBYTECODE": "1"}
+    clean = {"PATH": "/usr/bin:/bin:/usr/sbin:/sbin", "HOME": home, "LANG": "C.UTF-8",
+             "ROS_HOME": home, "ROS_LOG_DIR": os.path.join(home, "log"),
+             "ROS_HOSTNAME": "localhost", "PYTHONDONTWRITEBYTECODE": "1",
+             "PYTHONUNBUFFERED": "1"}  # roslaunch's lines in order with its nodes' lines
     dump = subprocess.run(["bash", "-c", "source %s/setup.bash && env -0" % prefix],
                           env=clean, stdout=subprocess.PIPE, check=True, timeout=120)
     sourced = dict(item.split("=", 1) for item in dump.stdout.decode().split("\0") if "=" in item)
-    for key in ("LD_LIBRARY_PATH", "ROS_PACKAGE_PATH", "PYTHONPATH", "CMAKE_PREFIX_PATH"):
-        assert "_build/ws/devel" not in sourced.get(key, ""), (key, sourced.get(key))
+    # Only the install space can provide the package: not the devel space, not the sources.
+    assert sourced["ROS_PACKAGE_PATH"] == os.path.join(prefix, "share"), sourced
+    for key in ("LD_LIBRARY_PATH", "PYTHONPATH", "CMAKE_PREFIX_PATH"):
+        assert REPO not in sourced.get(key, "").replace(prefix, ""), (key, sourced.get(key))
     yield sourced
     shutil.rmtree(home, ignore_errors=True)
 
 
 @pytest.fixture(scope="module")
-def launch_params(env):
-    """The parameters base.launch sets, dumped from the install space without a master."""
-    result = run(["roslaunch", "--dump-params", PKG, "base.launch",
-                  "can_interface:=nonexistent0"], env, LAUNCH_DEADLINE_S, check=True)
-    return yaml.safe_load(result.stdout)
-
-
-@pytest.fixture(scope="module")
 def master(env):
     """A bare rosmaster on a free port; yields (env with its URI, XML-RPC proxy)."""
-    port = free_port()
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        port = s.getsockname()[1]
     uri = "http://localhost:%d" % port
     menv = dict(env, ROS_MASTER_URI=uri)
     proc = subprocess.Popen(["rosmaster", "--core", "-p", str(port)], env=menv,
@@ -116,7 +109,7 @@ def master(env):
     while True:
         assert proc.poll() is None, "rosmaster exited %s" % proc.returncode
         try:
-            if proxy.getUri("/test_install_space")[0] == 1:
+            if proxy.getUri(CALLER)[0] == 1:
                 break
         except OSError:
             pass
@@ -131,17 +124,19 @@ def master(env):
         proc.wait()
 
 
-def set_params(proxy, params):
-    """Sets every key (each test sets the whole launch file's set, so order does not matter)."""
-    for key, value in params.items():
-        code, message, _ = proxy.setParam("/test_install_space", key, value)
-        assert code == 1, (key, message)
+@pytest.fixture(scope="module")
+def launched(master):
+    """Output of the user's command, base.launch on a missing interface; it ends by itself
+    because base_controller is required="true"."""
+    menv, _ = master
+    return run(["roslaunch", PKG, "base.launch", "can_interface:=nonexistent0",
+                "robot_state_publisher:=false"], menv, LAUNCH_DEADLINE_S).stdout
 
 
-def fatal_lines(output):
-    """The ROS_FATAL lines of a node's output, without colour codes."""
-    plain = re.sub(r"\x1b\[[0-9;]*m", "", output)
-    return [line for line in plain.splitlines() if "[FATAL]" in line]
+def get_param(proxy, key):
+    code, message, value = proxy.getParam(CALLER, key)
+    assert code == 1, (key, message)
+    return value
 
 
 def test_everything_a_user_runs_is_installed(prefix):
@@ -156,13 +151,14 @@ def test_everything_a_user_runs_is_installed(prefix):
         assert os.path.isfile(path) and os.access(path, os.X_OK), path
     for rel in ("package.xml", "launch/base.launch", "launch/sim.launch", "launch/demo.launch",
                 "launch/display.launch", "config/robot.yaml", "config/can.yaml",
-                "config/drive.yaml", "config/base_controller.yaml", "urdf/diff_drive_can.urdf",
-                "doc/diff_drive_can.dbc", "msg/WheelStates.msg", "msg/WheelVoltages.msg",
-                "msg/WheelState.msg", "msg/ControllerState.msg",
+                "config/drive.yaml", "config/base_controller.yaml", "config/diff_drive_can.rviz",
+                "urdf/diff_drive_can.urdf", "doc/diff_drive_can.dbc", "msg/WheelStates.msg",
+                "msg/WheelVoltages.msg", "msg/WheelState.msg", "msg/ControllerState.msg",
                 "cmake/diff_drive_canConfig.cmake"):
         assert os.path.isfile(os.path.join(share, rel)), rel
-    assert os.path.isfile(os.path.join(prefix, "include", PKG, "WheelStates.h"))
-    assert os.path.isfile(os.path.join(prefix, "include", PKG, "parameter_check.h"))
+    for header in ("WheelStates.h", "parameter_check.h", "motor_driver.h"):
+        assert os.path.isfile(os.path.join(prefix, "include", PKG, header)), header
+    assert os.path.isdir(os.path.join(prefix, "lib", "python3", "dist-packages", PKG, "msg"))
 
 
 def test_the_core_library_links_eigen_only(prefix):
@@ -175,37 +171,35 @@ def test_the_core_library_links_eigen_only(prefix):
         assert not any(name in lib for name in ("yaml", "urdf", "ros", "console_bridge")), ldd
 
 
-def test_installed_launch_file_resolves_config_and_urdf(env, launch_params, prefix):
-    found = run(["rospack", "find", PKG], env, 60, check=True).stdout.strip()
-    assert found == os.path.join(prefix, "share", PKG)
-    p = launch_params
-    assert p["/can/interface"] == "nonexistent0"
-    assert p["/can/right_node_id"] == 1 and p["/can/left_node_id"] == 2  # config/can.yaml
-    assert p["/robot_model/body/mass"] > 0  # config/robot.yaml
-    assert "/base_controller/control_rate" in p  # config/base_controller.yaml
-    assert "right_wheel_joint" in p["/robot_description"]  # urdf/diff_drive_can.urdf
-
-
-def test_base_controller_from_install_space_names_the_missing_interface(master, launch_params):
-    menv, proxy = master
-    set_params(proxy, launch_params)
-    result = run(["rosrun", PKG, "base_controller"], menv, NODE_DEADLINE_S)
-    out = result.stdout
+def test_base_launch_from_install_space_names_the_missing_interface(launched, master, prefix):
+    out = launched
     assert LOADER_ERROR not in out, out
-    assert result.returncode == 1, out
+    # roslaunch reports the exit status and the command line of the node it started.
+    died = re.search(r"REQUIRED process \[base_controller-\d+\] has died!\s+"
+                     r"process has died \[pid \d+, exit code (-?\d+), cmd (\S+)", out)
+    assert died, out
+    assert died.group(1) == "1", out
+    assert died.group(2) == os.path.join(prefix, "lib", PKG, "base_controller"), out
     fatals = fatal_lines(out)
-    assert fatals, out
-    assert "cannot open CAN interface 'nonexistent0'" in fatals[-1], out
-    assert "no such CAN interface" in fatals[-1], out
+    assert len(fatals) == 1, out
+    assert "cannot open CAN interface 'nonexistent0'" in fatals[0], out
+    assert "no such CAN interface" in fatals[0], out
+    # The parameters came from the installed config/*.yaml and URDF.
+    _, proxy = master
+    assert get_param(proxy, "/can/interface") == "nonexistent0"
+    assert get_param(proxy, "/can/right_node_id") == 1  # config/can.yaml
+    assert get_param(proxy, "/robot_model/body/mass") > 0  # config/robot.yaml
+    assert get_param(proxy, "/base_controller/control_rate") > 0  # config/base_controller.yaml
+    assert "right_wheel_joint" in get_param(proxy, "/robot_description")  # urdf/
 
 
-def test_a_bad_node_id_is_one_fatal_naming_its_key(master, launch_params):
-    menv, proxy = master
-    params = dict(launch_params)
-    params["/can/right_node_id"] = 300  # would wrap to a valid 44 in a uint8_t
-    set_params(proxy, params)
-    result = run(["rosrun", PKG, "base_controller"], menv, NODE_DEADLINE_S)
+def test_a_bad_node_id_is_one_fatal_naming_its_key(launched, master, prefix):
+    menv, proxy = master  # holds base.launch's parameters (`launched`)
+    # Checked in loadCanLink and again in MotorDriverConfig::validate, 0 gave two FATALs.
+    assert proxy.setParam(CALLER, "/can/right_node_id", 0)[0] == 1
+    node = os.path.join(prefix, "lib", PKG, "base_controller")
+    result = run([node], menv, NODE_DEADLINE_S)
     assert result.returncode == 1, result.stdout
     fatals = fatal_lines(result.stdout)
     assert len(fatals) == 1, result.stdout
-    assert fatals[0].endswith("]: /can/right_node_id = 300 must be in 1..127"), fatals
+    assert fatals[0].endswith("]: /can/right_node_id = 0 must be in 1..127"), fatals
