@@ -34,15 +34,21 @@ namespace {
 bool readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
                     SpeedLimiterParameters& p) {
   const ros::NodeHandle n(pnh, axis);
+  // min_* default to −max_* as read; a max that is itself invalid (and reported) leaves the
+  // struct's default, so that one bad setting gives one message.
+  const auto negated = [](double max, bool ok, double fallback) { return ok ? -max : fallback; };
   p.has_velocity_limits = readParam(n, "has_velocity_limits", p.has_velocity_limits);
   p.max_velocity = readParam(n, "max_velocity", p.max_velocity);
-  p.min_velocity = readParam(n, "min_velocity", -p.max_velocity);
+  p.min_velocity =
+      readParam(n, "min_velocity", negated(p.max_velocity, p.max_velocity >= 0.0, p.min_velocity));
   p.has_acceleration_limits = readParam(n, "has_acceleration_limits", p.has_acceleration_limits);
   p.max_acceleration = readParam(n, "max_acceleration", p.max_acceleration);
-  p.min_acceleration = readParam(n, "min_acceleration", -p.max_acceleration);
+  p.min_acceleration =
+      readParam(n, "min_acceleration",
+                negated(p.max_acceleration, p.max_acceleration > 0.0, p.min_acceleration));
   p.has_jerk_limits = readParam(n, "has_jerk_limits", p.has_jerk_limits);
   p.max_jerk = readParam(n, "max_jerk", p.max_jerk);
-  p.min_jerk = readParam(n, "min_jerk", -p.max_jerk);
+  p.min_jerk = readParam(n, "min_jerk", negated(p.max_jerk, p.max_jerk > 0.0, p.min_jerk));
   return true;
 }
 
