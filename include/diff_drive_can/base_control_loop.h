@@ -36,9 +36,9 @@ struct BaseControlLoopParameters {
   double cmd_vel_timeout = 0.5;    ///< [s] older commands count as none, ≥ 0; 0: never times out
   double standstill_speed = 0.05;  ///< [rad/s] |W_meas| below this at a zero target is rest, > 0
 
-  /// One message per invalid parameter, named by its key ("cmd_vel_timeout = -1 must be
-  /// >= 0", "linear/x/max_velocity = nan is not a finite number"); empty when valid.
-  std::vector<std::string> validate() const;
+  /// One message per invalid parameter, in parameter_check.h's format with its full key
+  /// (prefix + "cmd_vel_timeout = -1 must be >= 0 (0: never times out)"); empty when valid.
+  std::vector<std::string> validate(const std::string& prefix = "") const;
 };
 
 /// What the loop does this period (one of three; the flags in BaseControlOutput add to it).

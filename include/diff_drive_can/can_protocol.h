@@ -14,9 +14,9 @@ namespace diff_drive_can {
 
 /// A classic CAN 2.0A data frame, independent of <linux/can.h>.
 struct CanFrame {
-  uint32_t id = 0;                 ///< 11-bit identifier
-  uint8_t dlc = 0;                 ///< data length code 0..8
-  std::array<uint8_t, 8> data{};   ///< payload, bytes beyond dlc are zero
+  uint32_t id = 0;                ///< 11-bit identifier
+  uint8_t dlc = 0;                ///< data length code 0..8
+  std::array<uint8_t, 8> data{};  ///< payload, bytes beyond dlc are zero
 };
 
 namespace protocol {
@@ -29,9 +29,9 @@ constexpr uint8_t kMaxNodeId = 127;
 constexpr uint8_t kCommandDlc = 4;
 constexpr uint8_t kFeedbackDlc = 8;
 constexpr uint8_t kHeartbeatDlc = 4;
-constexpr double kVoltageScale = 0.001;        ///< command voltage [V] per bit (int16)
-constexpr double kCurrentScale = 0.001;        ///< feedback current [A] per bit (int16)
-constexpr double kSupplyVoltageScale = 0.01;   ///< heartbeat supply voltage [V] per bit (uint16)
+constexpr double kVoltageScale = 0.001;       ///< command voltage [V] per bit (int16)
+constexpr double kCurrentScale = 0.001;       ///< feedback current [A] per bit (int16)
+constexpr double kSupplyVoltageScale = 0.01;  ///< heartbeat supply voltage [V] per bit (uint16)
 /// Representable ranges after rounding to the LSB (anything outside is out_of_range). The
 /// command voltage is symmetric, so raw −32768 (0x8000) is not a valid command.
 constexpr double kMaxCommandVoltage = 32.767;  ///< |E| limit [V], raw ±32767
@@ -44,9 +44,10 @@ constexpr uint8_t kFlagEnable = 0x01;  ///< bridge on, apply the voltage
 constexpr uint8_t kFlagBrake = 0x02;   ///< short the armature (0 V), overrides enable
 
 /// Feedback status bits (byte 6) and heartbeat error bits (byte 1).
-constexpr uint8_t kStatusEnabled = 0x01;        ///< bridge is driving
-constexpr uint8_t kStatusWatchdog = 0x02;       ///< no command within the watchdog time: braking
-constexpr uint8_t kStatusSaturated = 0x04;      ///< commanded |E| above supply, clipped by the controller
+constexpr uint8_t kStatusEnabled = 0x01;   ///< bridge is driving
+constexpr uint8_t kStatusWatchdog = 0x02;  ///< no command within the watchdog time: braking
+constexpr uint8_t kStatusSaturated =
+    0x04;  ///< commanded |E| above supply, clipped by the controller
 constexpr uint8_t kStatusOvercurrent = 0x08;
 constexpr uint8_t kStatusUndervoltage = 0x10;
 constexpr uint8_t kStatusFault = 0x80;
@@ -56,23 +57,23 @@ enum class ControllerState : uint8_t { boot = 0, disabled = 1, enabled = 2, faul
 const char* toString(ControllerState state);
 
 struct VoltageCommand {
-  double voltage = 0.0;   ///< armature voltage E [V], |E| ≤ 32.767
+  double voltage = 0.0;  ///< armature voltage E [V], |E| ≤ 32.767
   bool enable = false;
   bool brake = false;
-  uint8_t counter = 0;    ///< rolling, +1 per frame
+  uint8_t counter = 0;  ///< rolling, +1 per frame
 };
 
 struct EncoderFeedback {
-  int32_t ticks = 0;      ///< encoder count, wraps modulo 2^32
-  double current = 0.0;   ///< armature current [A]
-  uint8_t status = 0;     ///< kStatus* bits
-  uint8_t counter = 0;    ///< rolling, +1 per frame
+  int32_t ticks = 0;     ///< encoder count, wraps modulo 2^32
+  double current = 0.0;  ///< armature current [A]
+  uint8_t status = 0;    ///< kStatus* bits
+  uint8_t counter = 0;   ///< rolling, +1 per frame
 };
 
 struct Heartbeat {
   ControllerState state = ControllerState::boot;
-  uint8_t errors = 0;            ///< kStatus* bits latched since the last heartbeat
-  double supply_voltage = 0.0;   ///< [V]
+  uint8_t errors = 0;           ///< kStatus* bits latched since the last heartbeat
+  double supply_voltage = 0.0;  ///< [V]
 };
 
 enum class FrameType : uint8_t { command, feedback, heartbeat };

@@ -12,10 +12,10 @@
 namespace diff_drive_can {
 
 struct DriveGeometry {
-  DiffDriveGeometry geometry;       ///< r_D, r_E, b used by the controller and odometry [m]
+  DiffDriveGeometry geometry;  ///< r_D, r_E, b used by the controller and odometry [m]
   std::string right_joint, left_joint;
-  double right_joint_to_seed = 1.0; ///< ω_D = this · joint velocity (URDF axis sign), ±1
-  double left_joint_to_seed = 1.0;  ///< ω_E = this · joint velocity
+  double right_joint_to_seed = 1.0;  ///< ω_D = this · joint velocity (URDF axis sign), ±1
+  double left_joint_to_seed = 1.0;   ///< ω_E = this · joint velocity
 };
 
 /// False (after ROS_FATAL naming the joint, link or parameter) when the URDF is missing or

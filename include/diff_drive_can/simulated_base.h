@@ -28,10 +28,10 @@ class SimulatedBase {
   /// Advances the model by dt [s] with each wheel's bridge mode and commanded voltage [V].
   void step(const std::array<BridgeMode, 2>& mode, const Eigen::Vector2d& E_command, double dt);
 
-  const StateVector& state() const { return x_; }          ///< [v ω x y θ]
+  const StateVector& state() const { return x_; }         ///< [v ω x y θ]
   Eigen::Vector2d twist() const { return x_.head<2>(); }  ///< V = [v ω]
-  Eigen::Vector2d wheelSpeeds() const;                     ///< W = ᵂT_V·V [rad/s]
-  Eigen::Vector2d wheelAngles() const;                     ///< φ = ᵂT_V·[s θ]ᵀ [rad]
+  Eigen::Vector2d wheelSpeeds() const;                    ///< W = ᵂT_V·V [rad/s]
+  Eigen::Vector2d wheelAngles() const;                    ///< φ = ᵂT_V·[s θ]ᵀ [rad]
   /// Encoder counts floor(φ·counts_per_rad), wrapped to int32 as a controller's counter does.
   std::array<int32_t, 2> encoderTicks() const;
   double ticksPerRadian(int wheel) const { return ticks_per_rad_[wheel]; }

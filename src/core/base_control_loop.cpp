@@ -3,34 +3,19 @@
 #include "diff_drive_can/base_control_loop.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "diff_drive_can/diff_drive_kinematics.h"
+#include "diff_drive_can/parameter_check.h"
 
 namespace diff_drive_can {
 
-namespace {
-
-void checkNonNegative(std::vector<std::string>& errors, const char* key, double value,
-                      bool zero_ok) {
-  if (std::isfinite(value) && (zero_ok ? value >= 0.0 : value > 0.0)) return;
-  std::ostringstream msg;
-  if (!std::isfinite(value)) {
-    msg << key << " = " << value << " is not a finite number";
-  } else {
-    msg << key << " = " << value << (zero_ok ? " must be >= 0" : " must be > 0");
-  }
-  errors.push_back(msg.str());
-}
-
-}  // namespace
-
-std::vector<std::string> BaseControlLoopParameters::validate() const {
-  std::vector<std::string> errors = limits.validate();
-  for (const std::string& e : controller.validate()) errors.push_back(e);
-  checkNonNegative(errors, "cmd_vel_timeout", cmd_vel_timeout, true);
-  checkNonNegative(errors, "standstill_speed", standstill_speed, false);
-  return errors;
+std::vector<std::string> BaseControlLoopParameters::validate(const std::string& prefix) const {
+  ParameterCheck c(prefix);
+  c.atLeast("cmd_vel_timeout", cmd_vel_timeout, 0.0, "0: never times out");
+  c.positive("standstill_speed", standstill_speed);
+  c.append(limits.validate(prefix));
+  c.append(controller.validate(prefix + "wheel_speed_controller/"));
+  return c.errors();
 }
 
 const char* toString(BaseControlState state) {

@@ -7,32 +7,26 @@ namespace diff_drive_can {
 
 Eigen::Matrix2d T_VW(const DiffDriveGeometry& g) {
   Eigen::Matrix2d T;
-  T << g.r_D / 2.0, g.r_E / 2.0,
-       g.r_D / g.b, -g.r_E / g.b;
+  T << g.r_D / 2.0, g.r_E / 2.0, g.r_D / g.b, -g.r_E / g.b;
   return T;
 }
 
 Eigen::Matrix2d T_WV(const DiffDriveGeometry& g) {
   // Closed-form inverse of ᵛT_W (det = −r_D r_E / b).
   Eigen::Matrix2d T;
-  T << 1.0 / g.r_D, g.b / (2.0 * g.r_D),
-       1.0 / g.r_E, -g.b / (2.0 * g.r_E);
+  T << 1.0 / g.r_D, g.b / (2.0 * g.r_D), 1.0 / g.r_E, -g.b / (2.0 * g.r_E);
   return T;
 }
 
 Eigen::Matrix<double, 3, 2> T_qV(double theta) {
   Eigen::Matrix<double, 3, 2> T;
-  T << std::cos(theta), 0.0,
-       std::sin(theta), 0.0,
-       0.0, 1.0;
+  T << std::cos(theta), 0.0, std::sin(theta), 0.0, 0.0, 1.0;
   return T;
 }
 
 Eigen::Matrix<double, 3, 2> dT_qV_dtheta(double theta) {
   Eigen::Matrix<double, 3, 2> T;
-  T << -std::sin(theta), 0.0,
-       std::cos(theta), 0.0,
-       0.0, 0.0;
+  T << -std::sin(theta), 0.0, std::cos(theta), 0.0, 0.0, 0.0;
   return T;
 }
 

@@ -8,9 +8,7 @@ namespace diff_drive_can {
 Eigen::Matrix3d inertialFromRobot(double theta) {
   const double c = std::cos(theta), s = std::sin(theta);
   Eigen::Matrix3d R;
-  R << c, -s, 0.0,
-       s, c, 0.0,
-       0.0, 0.0, 1.0;
+  R << c, -s, 0.0, s, c, 0.0, 0.0, 0.0, 1.0;
   return R;
 }
 

@@ -53,8 +53,7 @@ Eigen::Matrix3d B_q(const RobotParameters& p, double theta) {
 
 Phi_VMatrix Phi_V(const Eigen::Vector2d& V, const Eigen::Vector2d& V_dot) {
   Phi_VMatrix phi;
-  phi << V_dot(0), V_dot(1), 0.0, V(0), V(1), 0.0,
-         0.0, V_dot(0), V_dot(1), 0.0, V(0), V(1);
+  phi << V_dot(0), V_dot(1), 0.0, V(0), V(1), 0.0, 0.0, V_dot(0), V_dot(1), 0.0, V(0), V(1);
   return phi;
 }
 

@@ -55,9 +55,7 @@ void SimulatedBase::step(const std::array<BridgeMode, 2>& mode, const Eigen::Vec
 
 Eigen::Vector2d SimulatedBase::wheelSpeeds() const { return T_WV_ * x_.head<2>(); }
 
-Eigen::Vector2d SimulatedBase::wheelAngles() const {
-  return T_WV_ * Eigen::Vector2d(s_, x_(4));
-}
+Eigen::Vector2d SimulatedBase::wheelAngles() const { return T_WV_ * Eigen::Vector2d(s_, x_(4)); }
 
 std::array<int32_t, 2> SimulatedBase::encoderTicks() const {
   const Eigen::Vector2d phi = wheelAngles();

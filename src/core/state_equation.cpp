@@ -16,7 +16,7 @@ StateVector stateDerivative(const StateModel& model, const StateVector& x,
   const Eigen::Vector2d V = x.head<2>();
   StateVector x_dot;
   x_dot.head<2>() = model.A_VV * V + model.B_VE * E;  // V' = M_V⁻¹·(−B_V·V + τ_V)
-  x_dot.tail<3>() = T_qV(x(4)) * V;                     // q' = ᑫT_V·V
+  x_dot.tail<3>() = T_qV(x(4)) * V;                   // q' = ᑫT_V·V
   return x_dot;
 }
 

@@ -25,6 +25,7 @@
 #include "diff_drive_can/measured_wheel_speeds.h"
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
+#include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
@@ -36,15 +37,21 @@ namespace {
 void readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
                     SpeedLimiterParameters& p) {
   const ros::NodeHandle n(pnh, axis);
+  // min_* default to −max_* as read; a max that is itself invalid (and reported) leaves the
+  // struct's default, so that one bad setting gives one message.
+  const auto negated = [](double max, bool ok, double fallback) { return ok ? -max : fallback; };
   p.has_velocity_limits = readParam(n, "has_velocity_limits", p.has_velocity_limits);
   p.max_velocity = readParam(n, "max_velocity", p.max_velocity);
-  p.min_velocity = readParam(n, "min_velocity", -p.max_velocity);
+  p.min_velocity =
+      readParam(n, "min_velocity", negated(p.max_velocity, p.max_velocity >= 0.0, p.min_velocity));
   p.has_acceleration_limits = readParam(n, "has_acceleration_limits", p.has_acceleration_limits);
   p.max_acceleration = readParam(n, "max_acceleration", p.max_acceleration);
-  p.min_acceleration = readParam(n, "min_acceleration", -p.max_acceleration);
+  p.min_acceleration =
+      readParam(n, "min_acceleration",
+                negated(p.max_acceleration, p.max_acceleration > 0.0, p.min_acceleration));
   p.has_jerk_limits = readParam(n, "has_jerk_limits", p.has_jerk_limits);
   p.max_jerk = readParam(n, "max_jerk", p.max_jerk);
-  p.min_jerk = readParam(n, "min_jerk", -p.max_jerk);
+  p.min_jerk = readParam(n, "min_jerk", negated(p.max_jerk, p.max_jerk > 0.0, p.min_jerk));
 }
 
 /// ~cmd_vel_timeout, ~standstill_speed, ~linear/x/*, ~angular/z/*, ~wheel_speed_controller/*,
@@ -58,14 +65,9 @@ bool loadLoopParameters(const ros::NodeHandle& pnh, BaseControlLoopParameters& p
   p.controller.kp = readParam(pnh, "wheel_speed_controller/kp", p.controller.kp);
   p.controller.ki = readParam(pnh, "wheel_speed_controller/ki", p.controller.ki);
   p.controller.open_loop = readParam(pnh, "wheel_speed_controller/open_loop", false);
-  const std::vector<std::string> errors = p.validate();
-  for (const std::string& e : errors) {
-    ROS_FATAL_STREAM("invalid parameter " << pnh.resolveName("") << "/" << e);
-  }
-  if (errors.empty() && p.cmd_vel_timeout == 0.0) {
-    ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
-  }
-  return errors.empty();
+  if (!reportInvalid(p.validate(keyPrefix(pnh)))) return false;
+  if (p.cmd_vel_timeout == 0.0) ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
+  return true;
 }
 
 /// Everything base_controller reads at start-up.
@@ -109,12 +111,12 @@ bool loadConfig(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, Config& c
   ok = readPositive(pnh, "measured_velocity_window", 0.02, c.window) && ok;
   c.publish_cmd = readParam(pnh, "publish_cmd", false);
   ok = loadLoopParameters(pnh, c.loop) && ok;
-  if (c.robot.supply_voltage > protocol::kMaxCommandVoltage) {
-    ROS_FATAL("robot_model/supply_voltage = %g V: the CAN protocol carries at most %g V",
-              c.robot.supply_voltage, protocol::kMaxCommandVoltage);
-    ok = false;
+  ParameterCheck supply(keyPrefix(nh, "robot_model"));
+  if (std::isfinite(c.robot.supply_voltage)) {  // otherwise loadRobotModel reported it
+    supply.atMost("supply_voltage", c.robot.supply_voltage, protocol::kMaxCommandVoltage,
+                  "the CAN protocol's largest command voltage");
   }
-  return ok;
+  return reportInvalid(supply.errors()) && ok;
 }
 
 /// The latest cmd_vel as received (the loop decides what a NaN or a stale one means).

@@ -39,9 +39,10 @@ int main(int argc, char** argv) {
 
   const TicksPerRadian tpr(robot, counts_per_rev);
   ros::Publisher states_pub = nh.advertise<WheelStates>("wheel_states", 50);
-  ros::Subscriber voltages_sub = nh.subscribe<WheelVoltages>(
-      "wheel_voltages", 10, [&](const WheelVoltages::ConstPtr& msg) {
-        const CommandSendResult r = driver.sendVoltages(msg->right, msg->left, msg->enable, realtimeNs());
+  ros::Subscriber voltages_sub =
+      nh.subscribe<WheelVoltages>("wheel_voltages", 10, [&](const WheelVoltages::ConstPtr& msg) {
+        const CommandSendResult r =
+            driver.sendVoltages(msg->right, msg->left, msg->enable, realtimeNs());
         if (!r.encoded()) {
           ROS_WARN_THROTTLE(1.0, "can_driver: voltages (%g, %g) V not sendable (%s / %s)",
                             msg->right, msg->left, protocol::toString(r.right_codec),

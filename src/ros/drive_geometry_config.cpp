@@ -31,10 +31,11 @@ bool loadDriveGeometry(const ros::NodeHandle& nh, DriveGeometry& out) {
   out.geometry = g.geometry;
   out.right_joint_to_seed = g.right.joint_to_seed;
   out.left_joint_to_seed = g.left.joint_to_seed;
-  ROS_INFO("robot_description: b = %.4f m, r_D = %.4f m, r_E = %.4f m, joint signs %+g/%+g, "
-           "degree of mobility %d",
-           g.geometry.b, g.geometry.r_D, g.geometry.r_E, out.right_joint_to_seed,
-           out.left_joint_to_seed, check.mobility.delta_m);
+  ROS_INFO(
+      "robot_description: b = %.4f m, r_D = %.4f m, r_E = %.4f m, joint signs %+g/%+g, "
+      "degree of mobility %d",
+      g.geometry.b, g.geometry.r_D, g.geometry.r_E, out.right_joint_to_seed, out.left_joint_to_seed,
+      check.mobility.delta_m);
 
   double separation = 0, radius = 0, separation_mult = 1, radius_mult = 1, right_mult = 1,
          left_mult = 1;

@@ -26,8 +26,10 @@ volatile double sink = 0;
 int main() {
   RobotParameters p;
   Odometry odom;
-  std::printf("%-40s %8.1f ns\n", "Odometry::update",
-              nsPerCall([&](int i) { odom.update(0.01, 0.011, 1000000LL * (i + 1)); sink = odom.x(); }));
+  std::printf("%-40s %8.1f ns\n", "Odometry::update", nsPerCall([&](int i) {
+                odom.update(0.01, 0.011, 1000000LL * (i + 1));
+                sink = odom.x();
+              }));
   TwistLimiterParameters lp;
   lp.linear.has_acceleration_limits = lp.angular.has_acceleration_limits = true;
   TwistLimiter limiter(lp);
@@ -38,8 +40,10 @@ int main() {
               }));
   SimulatedBase sim(p, 2048);
   const std::array<BridgeMode, 2> drive{{BridgeMode::drive, BridgeMode::drive}};
-  std::printf("%-40s %8.1f ns\n", "SimulatedBase::step (RK4)",
-              nsPerCall([&](int) { sim.step(drive, Eigen::Vector2d(6, 5), 1e-3); sink = sim.state()(2); }));
+  std::printf("%-40s %8.1f ns\n", "SimulatedBase::step (RK4)", nsPerCall([&](int) {
+                sim.step(drive, Eigen::Vector2d(6, 5), 1e-3);
+                sink = sim.state()(2);
+              }));
   CanFrame f;
   protocol::EncoderFeedback fb;
   std::printf("%-40s %8.1f ns\n", "encodeFeedback + decodeFeedback", nsPerCall([&](int i) {

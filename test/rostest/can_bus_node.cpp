@@ -120,7 +120,8 @@ TEST_F(CanBusTest, ConstantVoltageReachesTheAnalyticSteadyStateAndStopsOnWatchdo
   }
   EXPECT_EQ(watchdog_samples, 0) << "the command stream starved the controllers' watchdog";
   const WheelStates &a = s[i0], &b = s[i1];
-  const double W_right = (b.right.position - a.right.position) / (b.right.stamp - a.right.stamp).toSec();
+  const double W_right =
+      (b.right.position - a.right.position) / (b.right.stamp - a.right.stamp).toSec();
   const double W_left = (b.left.position - a.left.position) / (b.left.stamp - a.left.stamp).toSec();
   EXPECT_NEAR(W_right, W_ss(0), kSteadyStateTol * std::abs(W_ss(0)));
   EXPECT_NEAR(W_left, W_ss(1), kSteadyStateTol * std::abs(W_ss(1)));
@@ -142,10 +143,12 @@ TEST_F(CanBusTest, ConstantVoltageReachesTheAnalyticSteadyStateAndStopsOnWatchdo
   const double braked_after = ros::WallTime::now().toSec() - stop_wall;
   EXPECT_GE(braked_after, watchdog_timeout_);
   // Braking (E = 0) stops the wheels: speeds decay to ~0 within 12 time constants.
-  ASSERT_TRUE(waitFor([&] {
-    const auto v = recorder_.copy();
-    return std::abs(v.back().right.velocity) < 0.05 && std::abs(v.back().left.velocity) < 0.05;
-  }, kUmlTimeout));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const auto v = recorder_.copy();
+        return std::abs(v.back().right.velocity) < 0.05 && std::abs(v.back().left.velocity) < 0.05;
+      },
+      kUmlTimeout));
 }
 
 TEST_F(CanBusTest, FramesOnTheBusHaveTheDocumentedIdsAndRates) {
@@ -174,11 +177,11 @@ TEST_F(CanBusTest, FramesOnTheBusHaveTheDocumentedIdsAndRates) {
     const auto& v = stamps[id];
     return v.size() < 2 ? 0.0 : (v.size() - 1) / (1e-9 * (v.back() - v.front()));
   };
-  const uint8_t nodes[2] = {link_.right_node_id, link_.left_node_id};
+  const int nodes[2] = {link_.right_node_id, link_.left_node_id};
   double feedback_rate = 200.0, heartbeat_rate = 10.0;
   ros::NodeHandle("motor_sim").param("feedback_rate", feedback_rate, feedback_rate);
   ros::NodeHandle("motor_sim").param("heartbeat_rate", heartbeat_rate, heartbeat_rate);
-  for (uint8_t n : nodes) {
+  for (int n : nodes) {
     const uint32_t cmd = protocol::kCommandBaseId + n, fb = protocol::kFeedbackBaseId + n,
                    hb = protocol::kHeartbeatBaseId + n;
     EXPECT_EQ(dlc[cmd], protocol::kCommandDlc);
@@ -187,7 +190,8 @@ TEST_F(CanBusTest, FramesOnTheBusHaveTheDocumentedIdsAndRates) {
     // Rates are averages over 3 s; 10 % covers UML's scheduling, not the design.
     EXPECT_NEAR(rate(fb), feedback_rate, 0.1 * feedback_rate) << std::hex << fb;
     EXPECT_NEAR(rate(hb), heartbeat_rate, 0.1 * heartbeat_rate) << std::hex << hb;
-    EXPECT_NEAR(rate(cmd), kCommandRate, 0.1 * kCommandRate) << std::hex << cmd;  // one per WheelVoltages
+    EXPECT_NEAR(rate(cmd), kCommandRate, 0.1 * kCommandRate)
+        << std::hex << cmd;  // one per WheelVoltages
   }
   for (const auto& kv : stamps) {
     protocol::FrameType type;

@@ -23,21 +23,24 @@ TEST(TimeoutDisabled, LastCommandHoldsWhenCmdVelFallsSilent) {
   spinner.start();
   std::mutex mutex;
   nav_msgs::Odometry odom, truth;
-  ros::Subscriber odom_sub = nh.subscribe<nav_msgs::Odometry>("odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
-    std::lock_guard<std::mutex> l(mutex);
-    odom = *m;
-  });
-  ros::Subscriber truth_sub = nh.subscribe<nav_msgs::Odometry>("ground_truth", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
-    std::lock_guard<std::mutex> l(mutex);
-    truth = *m;
-  });
+  ros::Subscriber odom_sub =
+      nh.subscribe<nav_msgs::Odometry>("odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
+        std::lock_guard<std::mutex> l(mutex);
+        odom = *m;
+      });
+  ros::Subscriber truth_sub = nh.subscribe<nav_msgs::Odometry>(
+      "ground_truth", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
+        std::lock_guard<std::mutex> l(mutex);
+        truth = *m;
+      });
   auto get = [&](nav_msgs::Odometry& o) {
     std::lock_guard<std::mutex> l(mutex);
     return o;
   };
   ros::Publisher cmd = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10, true);  // latched
-  ASSERT_TRUE(waitFor([&] { return !get(odom).header.frame_id.empty() && cmd.getNumSubscribers() > 0; },
-                      kUmlTimeout));
+  ASSERT_TRUE(
+      waitFor([&] { return !get(odom).header.frame_id.empty() && cmd.getNumSubscribers() > 0; },
+              kUmlTimeout));
   EXPECT_EQ(get(odom).header.frame_id, "odom");
   EXPECT_EQ(get(odom).child_frame_id, "base_footprint");
 
@@ -51,7 +54,8 @@ TEST(TimeoutDisabled, LastCommandHoldsWhenCmdVelFallsSilent) {
       << "stopped after " << (ros::WallTime::now() - silent).toSec() << " s of silence";
   t.linear.x = 0.0;
   cmd.publish(t);
-  EXPECT_TRUE(waitFor([&] { return std::abs(get(truth).twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
+  EXPECT_TRUE(
+      waitFor([&] { return std::abs(get(truth).twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
 }
 
 int main(int argc, char** argv) {

@@ -26,14 +26,16 @@ struct Robot {
   ros::Subscriber odom_sub, truth_sub;
   ros::Publisher cmd;
   void start(ros::NodeHandle& nh) {
-    odom_sub = nh.subscribe<nav_msgs::Odometry>(ns + "/odom", 10, [this](const nav_msgs::Odometry::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(mutex);
-      odom = *m;
-    });
-    truth_sub = nh.subscribe<nav_msgs::Odometry>(ns + "/ground_truth", 10, [this](const nav_msgs::Odometry::ConstPtr& m) {
-      std::lock_guard<std::mutex> l(mutex);
-      truth = *m;
-    });
+    odom_sub = nh.subscribe<nav_msgs::Odometry>(ns + "/odom", 10,
+                                                [this](const nav_msgs::Odometry::ConstPtr& m) {
+                                                  std::lock_guard<std::mutex> l(mutex);
+                                                  odom = *m;
+                                                });
+    truth_sub = nh.subscribe<nav_msgs::Odometry>(ns + "/ground_truth", 10,
+                                                 [this](const nav_msgs::Odometry::ConstPtr& m) {
+                                                   std::lock_guard<std::mutex> l(mutex);
+                                                   truth = *m;
+                                                 });
     cmd = nh.advertise<geometry_msgs::Twist>(ns + "/cmd_vel", 10);
   }
   nav_msgs::Odometry getOdom() {
@@ -71,10 +73,12 @@ TEST(TwoRobots, CommandingOneRobotNeverMovesTheOther) {
   r2.ns = "robot2";
   r1.start(nh);
   r2.start(nh);
-  ASSERT_TRUE(waitFor([&] {
-    return !r1.getOdom().header.frame_id.empty() && !r2.getOdom().header.frame_id.empty() &&
-           !r1.getTruth().header.frame_id.empty() && !r2.getTruth().header.frame_id.empty();
-  }, kUmlTimeout));
+  ASSERT_TRUE(waitFor(
+      [&] {
+        return !r1.getOdom().header.frame_id.empty() && !r2.getOdom().header.frame_id.empty() &&
+               !r1.getTruth().header.frame_id.empty() && !r2.getTruth().header.frame_id.empty();
+      },
+      kUmlTimeout));
   EXPECT_EQ(r1.getOdom().header.frame_id, "robot1/odom");
   EXPECT_EQ(r1.getOdom().child_frame_id, "robot1/base_footprint");
   EXPECT_EQ(r2.getOdom().header.frame_id, "robot2/odom");
@@ -100,8 +104,10 @@ TEST(TwoRobots, CommandingOneRobotNeverMovesTheOther) {
                                          odom1.pose.pose.position.y - odom0.pose.pose.position.y);
     EXPECT_NEAR(odom_moved, moved, kOdomTol) << moving->ns;
     EXPECT_NEAR(std::remainder(moving->yaw(odom1) - moving->yaw(odom0) -
-                                   (moving->yaw(move1) - moving->yaw(move0)), 2 * M_PI),
-                0.0, 1.0 * M_PI / 180) << moving->ns;
+                                   (moving->yaw(move1) - moving->yaw(move0)),
+                               2 * M_PI),
+                0.0, 1.0 * M_PI / 180)
+        << moving->ns;
   }
 }
 

@@ -65,10 +65,15 @@ TEST(BaseControlLoopParameters, ValidateNamesTheKey) {
   p.controller.kp = -1.0;
   const std::vector<std::string> e = p.validate();
   ASSERT_EQ(e.size(), 4u);
-  EXPECT_EQ(e[0], "linear/x/max_velocity = nan is not a finite number");
-  EXPECT_EQ(e[1], "wheel_speed_controller/kp = -1 must be >= 0");
-  EXPECT_EQ(e[2], "cmd_vel_timeout = -1 must be >= 0");
-  EXPECT_EQ(e[3], "standstill_speed = 0 must be > 0");
+  EXPECT_EQ(e[0], "cmd_vel_timeout = -1 must be >= 0 (0: never times out)");
+  EXPECT_EQ(e[1], "standstill_speed = 0 must be > 0");
+  EXPECT_EQ(e[2], "linear/x/max_velocity = nan must be finite");
+  EXPECT_EQ(e[3], "wheel_speed_controller/kp = -1 must be >= 0");
+  // With the node's namespace as prefix every key is the one the user edits.
+  const std::vector<std::string> named = p.validate("/base_controller/");
+  ASSERT_EQ(named.size(), 4u);
+  EXPECT_EQ(named[2], "/base_controller/linear/x/max_velocity = nan must be finite");
+  EXPECT_EQ(named[3], "/base_controller/wheel_speed_controller/kp = -1 must be >= 0");
   p = parameters();
   p.cmd_vel_timeout = 0.0;  // 0 disables the timeout: valid
   EXPECT_TRUE(p.validate().empty());

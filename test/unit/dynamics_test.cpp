@@ -35,8 +35,8 @@ TEST(DcMotor, GearRatioRefersMotorConstantsToTheWheel) {
 TEST(DcMotor, ElectricalAndMechanicalEquationsCombineAsInTheSeed) {
   for (int k = 0; k < diff_drive_can::test::kRandomTrials; ++k) {
     const WheelMotorMatrices m = wheelMotorMatrices(randomRobot());
-    const Eigen::Vector2d E(uniform(-12, 12), uniform(-12, 12)), W(uniform(-30, 30), uniform(-30, 30)),
-        W_dot(uniform(-50, 50), uniform(-50, 50));
+    const Eigen::Vector2d E(uniform(-12, 12), uniform(-12, 12)),
+        W(uniform(-30, 30), uniform(-30, 30)), W_dot(uniform(-50, 50), uniform(-50, 50));
     const Eigen::Vector2d i = motorCurrent(m, E, W);
     EXPECT_TRUE(motorVoltage(m, i, W).isApprox(E, kRelTol));
     // Seed: τ = −J_W·W' − (ρ·K_W² + β_W)·W + ρ·K_W·E.
@@ -55,12 +55,13 @@ TEST(RobotDynamics, MotorsPlusNewtonEulerGiveTauV) {
     const Eigen::Vector2d V = randomV(), V_dot = randomV();
     const Eigen::Vector2d E = voltageFromTauV(p, tauVFromMotion(p, V, V_dot));
     const WheelMotorMatrices m = wheelMotorMatrices(p);
-    const Eigen::Vector2d W = wheelFromBody(p.geometry, V), W_dot = wheelFromBody(p.geometry, V_dot);
+    const Eigen::Vector2d W = wheelFromBody(p.geometry, V),
+                          W_dot = wheelFromBody(p.geometry, V_dot);
     const Eigen::Vector2d tau = motorLoadTorque(m, motorCurrent(m, E, W), W, W_dot);
     const Eigen::Vector2d F_V = bodyEffortFromWheelTorque(p.geometry, tau);
     const Eigen::Vector2d newton_euler = J_V(p) * V_dot + beta_V(p) * V;
-    EXPECT_TRUE(F_V.isApprox(newton_euler, 1e-8)) << F_V.transpose() << " vs "
-                                                  << newton_euler.transpose();
+    EXPECT_TRUE(F_V.isApprox(newton_euler, 1e-8))
+        << F_V.transpose() << " vs " << newton_euler.transpose();
   }
 }
 
@@ -71,8 +72,8 @@ TEST(RobotDynamics, KineticEnergyOfM_VIsBodyPlusRotors) {
     const Eigen::Vector2d W = wheelFromBody(p.geometry, V);
     const WheelMotorMatrices m = wheelMotorMatrices(p);
     // ½VᵀM_V V = ½ m v² + ½ J_θ ω² + ½ Σ J_W,i ω_i².
-    const double T_expected = 0.5 * p.mass * V(0) * V(0) + 0.5 * p.inertia * V(1) * V(1) +
-                              0.5 * W.dot(m.J_W * W);
+    const double T_expected =
+        0.5 * p.mass * V(0) * V(0) + 0.5 * p.inertia * V(1) * V(1) + 0.5 * W.dot(m.J_W * W);
     EXPECT_NEAR(0.5 * V.dot(M_V(p) * V), T_expected, 1e-9 * T_expected);
   }
 }

@@ -1,8 +1,9 @@
 // Efforts of the seed: F_V = ((ᵛT_W)ᵀ)⁻¹·τ against the printed f_L, τ_θ sums; F = ᑫT_V·F_V;
 // τ = (ᵛT_W)ᵀ·(ᑫT_V)ᵀ·F; power conservation P_q = Fᵀq' = τᵀW = P_W.
+#include "diff_drive_can/efforts.h"
+
 #include <gtest/gtest.h>
 
-#include "diff_drive_can/efforts.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -41,8 +42,10 @@ TEST(Efforts, PowerIsConserved) {
   for (int k = 0; k < diff_drive_can::test::kRandomTrials; ++k) {
     DiffDriveGeometry g{uniform(0.02, 0.2), uniform(0.02, 0.2), uniform(0.1, 1.0)};
     const double th = uniform(-M_PI, M_PI);
-    const Eigen::Vector2d tau(uniform(-5, 5), uniform(-5, 5)), W(uniform(-30, 30), uniform(-30, 30));
-    const Eigen::Vector3d F = configurationEffortFromBodyEffort(th, bodyEffortFromWheelTorque(g, tau));
+    const Eigen::Vector2d tau(uniform(-5, 5), uniform(-5, 5)),
+        W(uniform(-30, 30), uniform(-30, 30));
+    const Eigen::Vector3d F =
+        configurationEffortFromBodyEffort(th, bodyEffortFromWheelTorque(g, tau));
     const Eigen::Vector3d q_dot = configurationRateFromWheel(g, th, W);
     const double P_q = F.dot(q_dot), P_W = tau.dot(W);
     EXPECT_NEAR(P_q, P_W, 1e-9 * (1 + std::abs(P_W)));

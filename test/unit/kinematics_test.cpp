@@ -18,9 +18,7 @@ namespace {
 // α=0°, l=b/2) wheels and the merged sliding row, [[1,0,b/2],[1,0,−b/2],[0,1,0]].
 Eigen::Matrix3d seedConstraintMatrix(double b) {
   Eigen::Matrix3d A;
-  A << 1, 0, b / 2,
-       1, 0, -b / 2,
-       0, 1, 0;
+  A << 1, 0, b / 2, 1, 0, -b / 2, 0, 1, 0;
   return A;
 }
 
@@ -41,9 +39,7 @@ TEST(Frames, RotationIsOrthonormalAndMatchesSeedEntries) {
 TEST(DiffDriveKinematics, SeedExampleInverseIsAsPrinted) {
   const double b = 0.37;
   Eigen::Matrix3d expected_inverse;  // seed: [[1/2,1/2,0],[0,0,1],[1/b,−1/b,0]]
-  expected_inverse << 0.5, 0.5, 0,
-                      0, 0, 1,
-                      1 / b, -1 / b, 0;
+  expected_inverse << 0.5, 0.5, 0, 0, 0, 1, 1 / b, -1 / b, 0;
   EXPECT_TRUE(seedConstraintMatrix(b).inverse().isApprox(expected_inverse, kMachineTol));
 }
 
@@ -57,8 +53,8 @@ TEST(DiffDriveKinematics, ForwardKinematicsMatchesSeedExampleSolution) {
     const Eigen::Vector3d q_dot_seed =
         inertialFromRobot(th) * seedConstraintMatrix(g.b).inverse() * rhs;
     const Eigen::Vector3d q_dot = configurationRateFromWheel(g, th, W);
-    EXPECT_TRUE(q_dot.isApprox(q_dot_seed, 1e-12)) << q_dot.transpose() << " vs "
-                                                   << q_dot_seed.transpose();
+    EXPECT_TRUE(q_dot.isApprox(q_dot_seed, 1e-12))
+        << q_dot.transpose() << " vs " << q_dot_seed.transpose();
     // And the closed form printed in the seed.
     const double s = g.r_D * W(0) + g.r_E * W(1), d = g.r_D * W(0) - g.r_E * W(1);
     EXPECT_NEAR(q_dot(0), std::cos(th) * s / 2, 1e-12);

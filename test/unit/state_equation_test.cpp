@@ -1,9 +1,10 @@
 // The seed's 5th-order state equation and its RK4 step: steady state under constant E, the
 // state derivative against τ_V = M_V·V' + B_V·V, and the exact circular arc under constant V.
+#include "diff_drive_can/state_equation.h"
+
 #include <gtest/gtest.h>
 
 #include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/state_equation.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -39,8 +40,8 @@ TEST(StateEquation, SteadyStateUnderConstantVoltageIsAnalytic) {
     // V_ss = B_V⁻¹·(ᵂT_V)ᵀ·ρ·K_W·E.
     const Eigen::Vector2d V_ss = B_V(p).inverse() * T_WV(p.geometry).transpose() *
                                  wheelMotorMatrices(p).rho * wheelMotorMatrices(p).K_W * E;
-    EXPECT_TRUE(x.head<2>().isApprox(V_ss, 1e-6)) << x.head<2>().transpose() << " vs "
-                                                  << V_ss.transpose();
+    EXPECT_TRUE(x.head<2>().isApprox(V_ss, 1e-6))
+        << x.head<2>().transpose() << " vs " << V_ss.transpose();
     EXPECT_TRUE(steadyStateTwist(p, E).isApprox(V_ss, 1e-10));
   }
 }

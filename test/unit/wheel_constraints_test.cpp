@@ -393,5 +393,5 @@ TEST(WheelValidate, NamesTheWheelAndTheParameter) {
   w.phi = NAN;
   errors = w.validate();
   ASSERT_EQ(errors.size(), 1u);
-  EXPECT_NE(errors[0].find("phi = nan is not a finite number"), std::string::npos);
+  EXPECT_NE(errors[0].find("wheel 'omni': phi = nan must be finite"), std::string::npos);
 }

@@ -1,0 +1,38 @@
+#!/usr/bin/env python3
+"""Every C++ file of the package is clang-format clean (the repository's .clang-format):
+`clang-format --dry-run --Werror` on src/, include/ and test/ (.cpp, .h), as issue 9 asks.
+A failure names the files; `clang-format -i <file>` fixes them.
+Alone: /usr/bin/python3 -m pytest -q test/unit/test_clang_format.py
+"""
+import os
+import subprocess
+
+REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+
+
+def cpp_files():
+    found = []
+    for top in ("src", "include", "test"):
+        for folder, _, files in os.walk(os.path.join(REPO, top)):
+            found += [os.path.join(folder, f) for f in files if f.endswith((".cpp", ".h"))]
+    return sorted(found)
+
+
+def test_the_file_list_is_not_empty():
+    names = [os.path.relpath(f, REPO) for f in cpp_files()]
+    assert "src/nodes/base_controller_node.cpp" in names, names
+    assert "include/diff_drive_can/odometry.h" in names, names
+
+
+def test_every_cpp_file_is_clang_format_clean():
+    assert os.path.isfile(os.path.join(REPO, ".clang-format"))
+    unclean = []
+    for path in cpp_files():
+        result = subprocess.run(["clang-format", "--dry-run", "--Werror", path],
+                                cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                universal_newlines=True, timeout=120)
+        if result.returncode != 0:
+            unclean.append("%s (%d lines to change)" % (os.path.relpath(path, REPO),
+                                                        result.stdout.count("warning:")
+                                                        + result.stdout.count("error:")))
+    assert not unclean, "not clang-format clean (run clang-format -i):\n" + "\n".join(unclean)
