@@ -5,6 +5,8 @@ publish_cmd: true              # publish the limited command on cmd_vel_out (Twi
 preserve_turning_radius: true  # scale v and ω together when a velocity limit cuts in
 measured_velocity_window: 0.02 # [s] window of the measured wheel speeds for the PI loop
 standstill_speed: 0.05         # [rad/s] |W| below this with V_ref = 0 counts as standstill
+on_controller_loss: brake      # brake | coast: what both controllers get while one is offline
+                               # (lapsed heartbeat/feedback, implausible feedback, bus conflict)
 linear:
   x:
     has_velocity_limits: true

@@ -13,7 +13,9 @@ float64 left_feedforward   # E_ff,E [V]
 float64 right_voltage   # e_D sent [V]
 float64 left_voltage    # e_E sent [V]
 bool enable             # the Enable flag sent; false: a controller offline, 0 V with Enable = 0
-                        # (bridges off, the wheels coast)
+                        # and the loss reaction's Brake flags below
+bool right_brake        # the Brake flag sent (on_controller_loss: brake while offline)
+bool left_brake
 bool right_saturated    # |E_D| hit the supply voltage
 bool left_saturated
 bool cmd_vel_timed_out

@@ -1,7 +1,8 @@
 // The base controller's policy, one control period at a time, without a bus, a clock or ROS:
 //   cmd_vel (target twist, its age) → timeout and NaN check → V_target
-//   controllers online? ── no → the loss reaction: 0 V, Enable = 0 (the bridges coast),
-//                                limiter and integrators back to rest
+//   controllers online? ── no → the loss reaction (on_controller_loss): 0 V, Enable = 0 and
+//                                Brake = 1 (brake, the default) or Brake = 0 (coast) to both
+//                                controllers; limiter and integrators back to rest
 //                     └── yes → TwistLimiter → V_ref, V'_ref
 //                               → standstill? (V_target = V_ref = 0, |W_meas| < standstill_speed)
 //                                   yes → 0 V, integrators zeroed, Enable = 1
@@ -12,9 +13,9 @@
 // now with the acceleration of the limited reference, the acceleration the robot follows:
 //   Ŵ_meas = W_meas + ᵂT_V·V'_ref·lag.
 // The embedding node measures time (dt, the command's age on the monotonic clock), reads the
-// bus and sends what step() returns. Loss reactions beyond "coast" (brake the controllers still
-// online, faults of the feedback or the bus) belong in lossReaction(), the one place that
-// decides what a lost controller gets.
+// bus and sends what step() returns. "Offline" covers every reason the node cannot trust the
+// controllers: a lapsed heartbeat or feedback, implausible feedback, another sender on the
+// command ids (doc/faults.md); lossReaction() is the one place that decides what they get.
 // Pure: no clocks, no allocation, no exceptions.
 #pragma once
 
@@ -30,11 +31,26 @@
 
 namespace diff_drive_can {
 
+/// What the controllers get while one of them is offline (parameter `on_controller_loss`).
+enum class LossReaction : uint8_t {
+  /// Brake = 1, 0 V to both: each bridge shorts its motor, which stops its wheel within
+  /// ~0.1 s (the back-EMF brakes it). A controller that still hears the bus obeys; one that
+  /// does not brakes by its own watchdog.
+  brake,
+  /// Enable = 0, Brake = 0: both bridges off, the wheels roll out freely (a robot pushed by
+  /// hand, a downhill robot should not be left like this).
+  coast,
+};
+const char* toString(LossReaction reaction);
+/// "brake" / "coast" → reaction; false for any other text.
+bool parseLossReaction(const std::string& text, LossReaction& reaction);
+
 struct BaseControlLoopParameters {
   TwistLimiterParameters limits;              ///< linear/x/*, angular/z/*
   WheelSpeedControllerParameters controller;  ///< wheel_speed_controller/*
   double cmd_vel_timeout = 0.5;    ///< [s] older commands count as none, ≥ 0; 0: never times out
   double standstill_speed = 0.05;  ///< [rad/s] |W_meas| below this at a zero target is rest, > 0
+  LossReaction on_controller_loss = LossReaction::brake;  ///< what an offline period sends
 
   /// One message per invalid parameter, in parameter_check.h's format with its full key
   /// (prefix + "cmd_vel_timeout = -1 must be >= 0 (0: never times out)"); empty when valid.
@@ -45,7 +61,7 @@ struct BaseControlLoopParameters {
 enum class BaseControlState : uint8_t {
   driving,     ///< both controllers online, the PI follows V_ref
   standstill,  ///< commanded to rest and at rest: 0 V, integrators zero, still enabled
-  offline,     ///< a controller is offline: the loss reaction (coast), loop reset to rest
+  offline,     ///< a controller is offline: the loss reaction (brake or coast), loop at rest
 };
 const char* toString(BaseControlState state);
 
@@ -71,8 +87,8 @@ struct BaseControlEvents {
 struct BaseControlOutput {
   Eigen::Vector2d E = Eigen::Vector2d::Zero();  ///< voltages to send [V]
   bool enable = false;  ///< the command frames' Enable flag (0: bridge off, the wheel coasts)
-  /// The Brake flag per wheel (a reaction may brake only the controllers still online); no
-  /// reaction sets it yet, and MotorDriver::sendVoltages() sends Brake = 0.
+  /// The Brake flag per wheel: set by the loss reaction `brake` (Brake overrides Enable in the
+  /// controllers: the bridge shorts the motor).
   std::array<bool, 2> brake{{false, false}};
   BaseControlState state = BaseControlState::offline;
   bool timed_out = true;            ///< no command, or older than cmd_vel_timeout: target 0

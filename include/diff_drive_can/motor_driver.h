@@ -10,6 +10,7 @@
 // now_real_ns − stamp_real_ns. The *_timeout_ns are durations [ns].
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -171,10 +172,17 @@ class MotorDriver {
   /// rolling counter, and sends both frames (right first) without blocking. A command that
   /// does not encode (NaN, |E| > kMaxCommandVoltage) sends neither frame: the controllers'
   /// watchdog brakes once its time has passed. sendVoltages(0, 0, false, now) instead turns
-  /// both bridges off at once (Enable = 0: the wheels coast, they are not braked). A counter
+  /// both bridges off at once (Enable = 0: the wheels coast, they are not braked; sendCommands()
+  /// with Brake = 1 brakes them). A counter
   /// advances only when its frame was sent, so the counters on the bus are consecutive.
   CommandSendResult sendVoltages(double e_right_V, double e_left_V, bool enable,
-                                 int64_t now_real_ns);
+                                 int64_t now_real_ns) {
+    return sendCommands(e_right_V, e_left_V, enable, {{false, false}}, now_real_ns);
+  }
+  /// sendVoltages() with a Brake flag per wheel (index 0 right, 1 left): Brake = 1 overrides
+  /// Enable in the controller (its bridge shorts the motor: a braked wheel).
+  CommandSendResult sendCommands(double e_right_V, double e_left_V, bool enable,
+                                 const std::array<bool, 2>& brake, int64_t now_real_ns);
 
   WheelChannelState right() const { return right_; }
   WheelChannelState left() const { return left_; }

@@ -241,17 +241,19 @@ void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, co
   if (heartbeat.state == protocol::ControllerState::boot) rebaseline = true;
 }
 
-CommandSendResult MotorDriver::sendVoltages(double e_right_V, double e_left_V, bool enable,
-                                            int64_t now_real_ns) {
+CommandSendResult MotorDriver::sendCommands(double e_right_V, double e_left_V, bool enable,
+                                            const std::array<bool, 2>& brake, int64_t now_real_ns) {
   status_.last_command_real_ns = now_real_ns;
   CommandSendResult result;
   CanFrame right_frame, left_frame;
   protocol::VoltageCommand command;
   command.enable = enable;
   command.voltage = e_right_V;
+  command.brake = brake[0];
   command.counter = right_counter_;
   result.right_codec = protocol::encodeCommand(config_.right_node_id, command, right_frame);
   command.voltage = e_left_V;
+  command.brake = brake[1];
   command.counter = left_counter_;
   result.left_codec = protocol::encodeCommand(config_.left_node_id, command, left_frame);
   if (!result.encoded()) {

@@ -18,6 +18,21 @@ std::vector<std::string> BaseControlLoopParameters::validate(const std::string& 
   return c.errors();
 }
 
+const char* toString(LossReaction reaction) {
+  return reaction == LossReaction::brake ? "brake" : "coast";
+}
+
+bool parseLossReaction(const std::string& text, LossReaction& reaction) {
+  if (text == "brake") {
+    reaction = LossReaction::brake;
+  } else if (text == "coast") {
+    reaction = LossReaction::coast;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 const char* toString(BaseControlState state) {
   switch (state) {
     case BaseControlState::driving:
@@ -92,13 +107,16 @@ BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
 }
 
 void BaseControlLoop::lossReaction(BaseControlOutput& out) {
-  // No feedback to close the loop on: 0 V with Enable = 0 to both controllers every period, so
-  // their bridges are off and the wheels coast (commands keep arriving: the controllers'
-  // watchdog does not fire). Restart from rest when both are back.
+  // No feedback to close the loop on: 0 V with Enable = 0 to both controllers every period,
+  // and Brake = 1 (brake: the bridges short the motors) or Brake = 0 (coast: bridges off).
+  // Commands keep arriving, so the controllers' watchdog does not fire; it stays the last
+  // line of defence for a controller that no longer hears the bus. Both get the reaction:
+  // the one that went silent may still hear us. Restart from rest when both are back.
   out.state = BaseControlState::offline;
   out.E.setZero();
   out.enable = false;
-  out.brake = {{false, false}};
+  const bool brake = params_.on_controller_loss == LossReaction::brake;
+  out.brake = {{brake, brake}};
   limiter_.reset(Eigen::Vector2d::Zero());
   controller_.reset();
 }

@@ -8,6 +8,7 @@
 // out. Clocks: the cmd_vel age and the schedule on the monotonic clock (*_mono_ns), the
 // driver's stamps and ages on the realtime clock of the kernel receive stamps (*_real_ns).
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/update_functions.h>
 #include <diff_drive_can/ControllerState.h>
 #include <diff_drive_can/WheelStates.h>
 #include <geometry_msgs/Twist.h>
@@ -18,6 +19,7 @@
 
 #include <algorithm>
 #include <ctime>
+#include <limits>
 
 #include "diff_drive_can/base_control_loop.h"
 #include "diff_drive_can/drive_geometry_config.h"
@@ -65,7 +67,12 @@ bool loadLoopParameters(const ros::NodeHandle& pnh, BaseControlLoopParameters& p
   p.controller.kp = readParam(pnh, "wheel_speed_controller/kp", p.controller.kp);
   p.controller.ki = readParam(pnh, "wheel_speed_controller/ki", p.controller.ki);
   p.controller.open_loop = readParam(pnh, "wheel_speed_controller/open_loop", false);
-  if (!reportInvalid(p.validate(keyPrefix(pnh)))) return false;
+  ParameterCheck reaction(keyPrefix(pnh));
+  const std::string loss = readParam<std::string>(pnh, "on_controller_loss", "brake");
+  if (!parseLossReaction(loss, p.on_controller_loss)) {
+    reaction.fail("on_controller_loss", "'" + loss + "'", "brake or coast");
+  }
+  if (!reportInvalid(reaction.errors()) | !reportInvalid(p.validate(keyPrefix(pnh)))) return false;
   if (p.cmd_vel_timeout == 0.0) ROS_WARN("base_controller: cmd_vel_timeout = 0: timeout disabled");
   return true;
 }
@@ -131,6 +138,67 @@ struct NodeCounters {
   uint64_t overruns = 0, send_failures = 0;
 };
 
+/// Outages of the CAN link (bus-off, interface down, a failed socket): from the first period
+/// the socket is not sendable to the period its reopen succeeds (or CAN_ERR_RESTARTED brings
+/// it back), on the monotonic clock. Nothing is sent in between (SocketCan::send refuses).
+struct LinkOutages {
+  static constexpr double kRecoveredWarnTime = 10.0;  ///< [s] "recovered" stays a WARN this long
+  int64_t down_since_mono_ns = 0;                     ///< 0: the link is sendable
+  CanState down_state = CanState::ready;              ///< the state the outage began with
+  int64_t recovered_mono_ns = 0;                      ///< end of the latest outage; 0: none yet
+  double last_outage_ms = 0.0;
+  CanState last_outage_state = CanState::ready;
+  uint64_t outages = 0;
+
+  /// Call once per period with the socket's status after any recover().
+  void update(const SocketCanStatus& can, int64_t now_mono_ns) {
+    if (!can.sendable() && down_since_mono_ns == 0) {
+      down_since_mono_ns = now_mono_ns;
+      down_state = can.state;
+      ++outages;
+      ROS_ERROR("base_controller: CAN link %s (%s): nothing is sent until it recovers",
+                toString(can.state), can.message);
+    } else if (can.sendable() && down_since_mono_ns != 0) {
+      last_outage_ms = 1e-6 * static_cast<double>(now_mono_ns - down_since_mono_ns);
+      last_outage_state = down_state;
+      recovered_mono_ns = now_mono_ns;
+      down_since_mono_ns = 0;
+      ROS_WARN("base_controller: CAN link recovered after %.0f ms (%s)", last_outage_ms,
+               toString(last_outage_state));
+    }
+  }
+  /// The latest outage ended less than kRecoveredWarnTime before now.
+  bool recentlyRecovered(int64_t now_mono_ns) const {
+    return recovered_mono_ns != 0 && now_mono_ns - recovered_mono_ns <= kRecoveredWarnTime * 1e9;
+  }
+};
+
+/// Rates seen by diagnostics (diagnostic_updater::FrequencyStatus): the control loop against
+/// control_rate ±10 %, each controller's accepted feedback samples at least
+/// 1/feedback_timeout (below that it counts as offline anyway).
+struct Rates {
+  Rates(double control_rate, double feedback_timeout)
+      : loop_min(0.9 * control_rate),
+        loop_max(1.1 * control_rate),
+        feedback_min(1.0 / feedback_timeout),
+        feedback_max(std::numeric_limits<double>::infinity()),
+        loop(diagnostic_updater::FrequencyStatusParam(&loop_min, &loop_max, 0.0, 5),
+             "Control loop rate"),
+        right(diagnostic_updater::FrequencyStatusParam(&feedback_min, &feedback_max, 0.0, 5),
+              "Right controller feedback rate"),
+        left(diagnostic_updater::FrequencyStatusParam(&feedback_min, &feedback_max, 0.0, 5),
+             "Left controller feedback rate") {}
+  double loop_min, loop_max, feedback_min, feedback_max;
+  diagnostic_updater::FrequencyStatus loop, right, left;
+  uint64_t right_sequence = 0, left_sequence = 0;
+  /// Ticks each controller's rate once per accepted sample since the last call.
+  void tickFeedback(const MotorDriver& driver) {
+    const uint64_t r = driver.right().sequence, l = driver.left().sequence;
+    for (; right_sequence < r; ++right_sequence) right.tick();
+    for (; left_sequence < l; ++left_sequence) left.tick();
+  }
+};
+
 /// Measurement side: new sample pairs → wheel_states and MeasuredWheelSpeeds.
 struct FeedbackInput {
   FeedbackInput(const TicksPerRadian& ticks_per_rad, const DiffDriveGeometry& geometry,
@@ -178,22 +246,41 @@ void publishLimitedCommand(ros::Publisher& pub, const BaseControlOutput& out) {
   pub.publish(c);
 }
 
+/// What the controllers get while one is offline, for log lines and diagnostics.
+const char* reactionText(LossReaction reaction) {
+  return reaction == LossReaction::brake ? "0 V with Brake = 1 (the wheels are braked)"
+                                         : "0 V with Enable = 0 (the wheels coast)";
+}
+
 void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
                     const BaseControlLoop& loop, const BaseControlOutput& last,
-                    const CommandInput& cmd, const NodeCounters& counters) {
+                    const CommandInput& cmd, const NodeCounters& counters,
+                    const LinkOutages& outages, Rates& rates) {
   using diagnostic_msgs::DiagnosticStatus;
   d.add("CAN link", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
     const MotorDriverStatus st = driver.status();
     const bool conflict = driver.busConflict(realtimeNs());
+    const int64_t now_mono_ns = monotonicNs();
     if (conflict) {
       s.summaryf(DiagnosticStatus::ERROR,
                  "bus conflict: another sender on command id 0x%03X; controllers offline",
                  st.last_foreign_command_id);
+    } else if (!st.can.sendable()) {
+      s.summaryf(DiagnosticStatus::ERROR, "%s for %.0f ms: not sending", toString(st.can.state),
+                 1e-6 * static_cast<double>(now_mono_ns - outages.down_since_mono_ns));
+    } else if (st.can.state == CanState::error_passive || st.can.error_warning) {
+      s.summaryf(DiagnosticStatus::WARN, "%s: the bus has errors",
+                 st.can.state == CanState::error_passive ? "error-passive" : "error warning");
+    } else if (outages.recentlyRecovered(now_mono_ns)) {
+      s.summaryf(DiagnosticStatus::WARN, "recovered after %.0f ms (%s), %.1f s ago",
+                 outages.last_outage_ms, toString(outages.last_outage_state),
+                 1e-9 * static_cast<double>(now_mono_ns - outages.recovered_mono_ns));
     } else {
-      s.summary(st.can.sendable() ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
-                toString(st.can.state));
+      s.summary(DiagnosticStatus::OK, toString(st.can.state));
     }
     s.add("message", st.can.message);
+    s.add("outages", outages.outages);
+    s.add("last outage [ms]", outages.last_outage_ms);
     s.add("foreign command frames", st.foreign_command_frames);
     s.add("malformed frames", st.malformed_frames);
     s.add("tx frames", st.can.tx_frames);
@@ -201,21 +288,31 @@ void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
     s.add("error frames", st.can.error_frames);
     s.add("bus-off count", st.can.bus_off_count);
     s.add("unknown frames", st.unknown_frames);
+    s.add("ignored frames (extended, remote, short)", st.can.rx_ignored);
+    s.add("rx frames", st.can.rx_frames);
+    s.add("tx not ready (refused)", st.can.tx_not_ready);
     s.add("send failures", counters.send_failures);
   });
+  d.add(rates.loop);
+  d.add(rates.right);
+  d.add(rates.left);
   d.add("Motor controllers", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
     const int64_t now_real_ns = realtimeNs();
+    const char* reaction = reactionText(loop.parameters().on_controller_loss);
     const WheelChannelState r = driver.right(), l = driver.left();
     const bool online = r.online(now_real_ns) && l.online(now_real_ns);
     if (r.implausible || l.implausible) {
       const WheelChannelState& w = r.implausible ? r : l;
       s.summaryf(DiagnosticStatus::ERROR,
-                 "%s controller's feedback implausible (%s): commands sent with Enable = 0 (coast)",
-                 r.implausible ? "right" : "left", toString(w.last_rejection));
+                 "%s controller's feedback implausible (%s): both controllers get %s",
+                 r.implausible ? "right" : "left", toString(w.last_rejection), reaction);
     } else {
-      s.summary(
-          online ? DiagnosticStatus::OK : DiagnosticStatus::ERROR,
-          online ? "both online" : "controller offline: commands sent with Enable = 0 (coast)");
+      if (online) {
+        s.summary(DiagnosticStatus::OK, "both online");
+      } else {
+        s.summaryf(DiagnosticStatus::ERROR, "%s controller offline: both controllers get %s",
+                   !r.online(now_real_ns) ? "right" : "left", reaction);
+      }
     }
     for (const WheelChannelState* w : {&r, &l}) {
       const std::string p = w == &r ? "right " : "left ";
@@ -262,21 +359,23 @@ ControllerState toControllerStateMsg(const BaseControlOutput& out, int64_t stamp
   cs.right_saturated = out.saturated[0];
   cs.left_saturated = out.saturated[1];
   cs.cmd_vel_timed_out = out.timed_out;
+  cs.right_brake = out.brake[0];
+  cs.left_brake = out.brake[1];
   return cs;
 }
 
 void logEvents(const BaseControlOutput& out, const MotorDriver& driver, int64_t now_real_ns,
-               double cmd_vel_timeout) {
+               const BaseControlLoopParameters& params) {
   if (out.events.came_online) ROS_INFO("base_controller: both motor controllers online");
   if (out.events.went_offline) {
-    ROS_ERROR(
-        "base_controller: motor controller offline (right %s, left %s): 0 V with Enable "
-        "= 0 to both, the wheels coast",
-        driver.right().online(now_real_ns) ? "online" : "OFFLINE",
-        driver.left().online(now_real_ns) ? "online" : "OFFLINE");
+    ROS_ERROR("base_controller: motor controller offline (right %s, left %s%s): %s to both",
+              driver.right().online(now_real_ns) ? "online" : "OFFLINE",
+              driver.left().online(now_real_ns) ? "online" : "OFFLINE",
+              driver.busConflict(now_real_ns) ? ", bus conflict" : "",
+              reactionText(params.on_controller_loss));
   }
   if (out.events.timed_out) {
-    ROS_WARN("base_controller: no cmd_vel for %.3f s: stopping", cmd_vel_timeout);
+    ROS_WARN("base_controller: no cmd_vel for %.3f s: stopping", params.cmd_vel_timeout);
   }
 }
 
@@ -335,7 +434,9 @@ int main(int argc, char** argv) {
   BaseControlOutput out;
   diagnostic_updater::Updater diagnostics(nh, pnh);
   diagnostics.setHardwareID("diff_drive_can " + link.interface);
-  addDiagnostics(diagnostics, driver, loop, out, cmd, counters);
+  LinkOutages outages;
+  Rates rates(cfg.control_rate, link.feedback_timeout);
+  addDiagnostics(diagnostics, driver, loop, out, cmd, counters, outages, rates);
 
   // ---- the socket loop ----
   const double dt = 1.0 / cfg.control_rate;
@@ -359,11 +460,15 @@ int main(int argc, char** argv) {
       ROS_WARN("base_controller: CAN link up again, reopening the socket (queued frames dropped)");
       driver.recover();
     }
+    outages.update(driver.status().can, now_mono_ns);
+    rates.loop.tick();
+    rates.tickFeedback(driver);
 
     out = loop.step(loopInput(cmd, driver, feedback.measured, now_mono_ns, now_real_ns, dt));
-    logEvents(out, driver, now_real_ns, cfg.loop.cmd_vel_timeout);
+    logEvents(out, driver, now_real_ns, cfg.loop);
 
-    const CommandSendResult sent = driver.sendVoltages(out.E(0), out.E(1), out.enable, now_real_ns);
+    const CommandSendResult sent =
+        driver.sendCommands(out.E(0), out.E(1), out.enable, out.brake, now_real_ns);
     if (!sent.ok()) {
       ++counters.send_failures;
       ROS_WARN_THROTTLE(1.0, "base_controller: command frames not sent (%s / %s): %s",

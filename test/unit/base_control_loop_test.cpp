@@ -202,8 +202,43 @@ TEST(BaseControlLoop, ZeroTargetWhileTheReferenceStillRampsIsNotStandstill) {
   EXPECT_EQ(out.state, BaseControlState::driving);
 }
 
-TEST(BaseControlLoop, LostControllerCoastsThenRestartsFromRest) {
+TEST(BaseControlLoop, LossReactionIsParsedFromItsTwoNames) {
+  LossReaction r = LossReaction::coast;
+  EXPECT_TRUE(parseLossReaction("brake", r));
+  EXPECT_EQ(r, LossReaction::brake);
+  EXPECT_TRUE(parseLossReaction("coast", r));
+  EXPECT_EQ(r, LossReaction::coast);
+  EXPECT_FALSE(parseLossReaction("Brake", r));  // no guessing: the YAML says one of the two
+  EXPECT_FALSE(parseLossReaction("", r));
+  EXPECT_EQ(r, LossReaction::coast);  // unchanged by a refusal
+  EXPECT_STREQ(toString(LossReaction::brake), "brake");
+  EXPECT_EQ(BaseControlLoopParameters().on_controller_loss, LossReaction::brake);  // default
+}
+
+TEST(BaseControlLoop, LostControllerBrakesBothByDefault) {
   BaseControlLoop loop(robot(), parameters());
+  BaseControlOutput out;
+  for (int k = 0; k < 10; ++k) out = loop.step(command(0.3, 0.0));
+  // The left controller goes offline: 0 V, Enable = 0 and Brake = 1 to both (the right one
+  // hears us; the left one may, else its watchdog brakes it).
+  BaseControlInput in = command(0.3, 0.0);
+  in.controllers_online = {{true, false}};
+  out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::offline);
+  EXPECT_FALSE(out.enable);
+  EXPECT_TRUE(out.brake[0] && out.brake[1]);
+  EXPECT_TRUE(out.E.isZero());
+  // Back online: driving again, no Brake.
+  out = loop.step(command(0.3, 0.0));
+  EXPECT_EQ(out.state, BaseControlState::driving);
+  EXPECT_TRUE(out.enable);
+  EXPECT_FALSE(out.brake[0] || out.brake[1]);
+}
+
+TEST(BaseControlLoop, LostControllerCoastsWhenConfiguredThenRestartsFromRest) {
+  BaseControlLoopParameters params = parameters();
+  params.on_controller_loss = LossReaction::coast;
+  BaseControlLoop loop(robot(), params);
   BaseControlOutput out;
   for (int k = 0; k < 10; ++k) out = loop.step(command(0.3, 0.0));  // V_ref = 0.08
   EXPECT_FALSE(out.controller.integrator.isZero());
