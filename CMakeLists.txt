@@ -143,7 +143,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(urdf_inertials_test ${urdfdom_LIBRARIES})
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
-  foreach(name can_bus drive timeout_disabled two_robots)
+  foreach(name can_bus drive fault timeout_disabled two_robots)
     catkin_add_executable_with_gtest(${name}_node test/rostest/${name}_node.cpp EXCLUDE_FROM_ALL)
     add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp)
     target_link_libraries(${name}_node diff_drive_can_ros)
@@ -152,7 +152,9 @@ if(CATKIN_ENABLE_TESTING)
   foreach(name
       can_bus candump_dbc drive_acceleration_limit drive_cmd_vel_timeout drive_constant_twist
       drive_nan_command drive_odometry_tf drive_reset_odometry drive_square drive_wheel_setpoints
-      startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
+      fault_bus_off fault_controller_restart fault_foreign_commands fault_forged_tick_jump
+      fault_interface_down fault_malformed_feedback fault_random_frames fault_replayed_feedback
+      fault_silent_controller startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
     add_rostest(test/rostest/${name}.test)
   endforeach()
 endif()

@@ -11,6 +11,9 @@
   <arg name="robot_state_publisher" default="true"/>
   <arg name="feedback_rate" default="200"/>
   <arg name="watchdog_timeout" default="0.05"/>
+  <!-- true: motor_sim is restarted 1 s after it dies (a controller power cycle, for the fault
+       tests) instead of taking the launch down with it (required) -->
+  <arg name="motor_sim_respawn" default="false"/>
 
   <include file="$(find diff_drive_can)/launch/base.launch">
     <arg name="ns" value="$(arg ns)"/>
@@ -20,7 +23,16 @@
     <arg name="robot_state_publisher" value="$(arg robot_state_publisher)"/>
   </include>
   <group ns="$(arg ns)">
-    <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" required="true" output="screen">
+    <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" output="screen" required="true"
+          unless="$(arg motor_sim_respawn)">
+      <param name="publish_tf" value="$(arg ground_truth_tf)"/>
+      <param name="feedback_rate" value="$(arg feedback_rate)"/>
+      <param name="watchdog_timeout" value="$(arg watchdog_timeout)"/>
+      <param name="world_frame" value="$(arg tf_prefix)odom"/>
+      <param name="ground_truth_frame" value="$(arg tf_prefix)ground_truth"/>
+    </node>
+    <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" output="screen" respawn="true"
+          respawn_delay="1" if="$(arg motor_sim_respawn)">
       <param name="publish_tf" value="$(arg ground_truth_tf)"/>
       <param name="feedback_rate" value="$(arg feedback_rate)"/>
       <param name="watchdog_timeout" value="$(arg watchdog_timeout)"/>

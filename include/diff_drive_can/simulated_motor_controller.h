@@ -46,7 +46,9 @@ class SimulatedMotorController {
   /// The feedback frame went out: the rolling counter advances (never for an unsent frame).
   void feedbackSent() { ++feedback_counter_; }
 
-  /// The next heartbeat with the errors latched since the previous one, which it clears.
+  /// The next heartbeat with the errors latched since the previous one, which it clears. The
+  /// first one after construction (power-up) is in state `boot`, as a real controller's: it
+  /// tells the base that the encoder count restarted (its next sample is a baseline).
   protocol::Heartbeat takeHeartbeat(double supply_voltage_V);
 
   uint8_t nodeId() const { return node_id_; }
@@ -62,6 +64,7 @@ class SimulatedMotorController {
   int64_t command_ns_ = 0;  ///< receive time of the newest command [ns]
   uint8_t status_ = protocol::kStatusWatchdog;
   uint8_t latched_errors_ = 0;
+  bool boot_reported_ = false;  ///< the first heartbeat (state boot) was taken
   uint8_t feedback_counter_ = 0;
   uint64_t commands_ = 0;
   uint64_t lost_commands_ = 0;

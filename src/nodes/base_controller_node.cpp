@@ -456,11 +456,12 @@ int main(int argc, char** argv) {
       next_period_mono_ns = now_mono_ns + period_ns;
     }
     ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));  // cmd_vel, this thread
+    outages.update(driver.status().can, now_mono_ns);  // an outage begins (bus-off, link down)
     if (!driver.status().can.sendable() && driver.checkLink() == LinkState::up) {
       ROS_WARN("base_controller: CAN link up again, reopening the socket (queued frames dropped)");
       driver.recover();
+      outages.update(driver.status().can, monotonicNs());  // ... and ends when the reopen works
     }
-    outages.update(driver.status().can, now_mono_ns);
     rates.loop.tick();
     rates.tickFeedback(driver);
 

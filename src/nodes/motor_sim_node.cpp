@@ -243,13 +243,14 @@ int main(int argc, char** argv) {
       E(i) = bridge.voltage;
     }
 
-    // Feedback (keeping the average rate through short stalls) and heartbeat frames.
+    // Heartbeat and feedback frames (feedback keeping its average rate through short stalls).
+    // The heartbeat first: at start-up the base hears `boot` before the first sample.
+    if (due(now_mono_ns, heartbeat_ns, 0, next_heartbeat_mono_ns)) {
+      sendHeartbeats(can, ctl, robot.supply_voltage);
+    }
     if (due(now_mono_ns, feedback_ns, kMaxFeedbackBacklog, next_feedback_mono_ns)) {
       clock.advanceTo(monotonicNs(), mode, E);  // sample late: the kernel stamps the send
       sendFeedback(can, ctl, sim);
-    }
-    if (due(now_mono_ns, heartbeat_ns, 0, next_heartbeat_mono_ns)) {
-      sendHeartbeats(can, ctl, robot.supply_voltage);
     }
     if (due(now_mono_ns, truth_ns, 0, next_truth_mono_ns)) truth.publish(sim.state());
   }

@@ -15,6 +15,7 @@
 #include <std_srvs/Empty.h>
 #include <tf2_ros/transform_broadcaster.h>
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -199,7 +200,10 @@ int main(int argc, char** argv) {
         nav_msgs::Odometry odom =
             toOdometryMsg(odometry, m->header.stamp, odom_frame, base_frame, pose_cov, twist_cov);
         if (st == OdometryStatus::kHeld) {
-          // A wheel is missing: the pose is held, the twist is not known.
+          // A wheel is missing: the pose is held, the twist is not known. The pose is the one
+          // at the last integrated sample, so it keeps that sample's stamp: a held pose with a
+          // new stamp would claim the robot stood still (tf gets nothing new meanwhile).
+          odom.header.stamp.fromNSec(static_cast<uint64_t>(std::max<int64_t>(odometry.stamp(), 0)));
           for (int i : {0, 5}) odom.twist.covariance[7 * i] = 1e6;
           ROS_WARN_THROTTLE(1.0, "odometry: a wheel is missing (right %s, left %s): pose held",
                             m->right.online ? "online" : "OFFLINE",
@@ -218,8 +222,8 @@ int main(int argc, char** argv) {
           path.header.stamp = odom.header.stamp;
           path_pub.publish(path);
         }
-        if (enable_tf && m->header.stamp != last_tf_stamp) {
-          last_tf_stamp = m->header.stamp;
+        if (enable_tf && odom.header.stamp != last_tf_stamp) {
+          last_tf_stamp = odom.header.stamp;
           geometry_msgs::TransformStamped t;
           t.header = odom.header;
           t.child_frame_id = base_frame;

@@ -19,6 +19,10 @@
 
 #include "rostest_helpers.h"
 
+using diff_drive_can::test::Latest;
+using diff_drive_can::test::Pose2;
+using diff_drive_can::test::poseOf;
+using diff_drive_can::test::relative;
 using diff_drive_can::test::waitFor;
 
 namespace {
@@ -27,52 +31,6 @@ constexpr double kUmlTimeout = 60.0;    // [s] deadlines for conditions (UML is 
 constexpr double kTwistTol = 0.02;      // relative, steady-state twist (issue: 2 %)
 constexpr double kSquarePosTol = 0.01;  // [m] odometry vs ground truth after the 1 m square
 constexpr double kSquareYawTol = 1.0 * M_PI / 180.0;  // [rad]
-
-struct Pose2 {
-  double x = 0, y = 0, th = 0;
-};
-Pose2 poseOf(const nav_msgs::Odometry& o) {
-  const auto& q = o.pose.pose.orientation;
-  return {o.pose.pose.position.x, o.pose.pose.position.y,
-          std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))};
-}
-/// a⁻¹·b in SE(2): the pose b seen from a.
-Pose2 relative(const Pose2& a, const Pose2& b) {
-  const double c = std::cos(a.th), s = std::sin(a.th), dx = b.x - a.x, dy = b.y - a.y;
-  return {c * dx + s * dy, -s * dx + c * dy, std::remainder(b.th - a.th, 2 * M_PI)};
-}
-
-template <typename M>
-struct Latest {
-  std::mutex mutex;
-  M msg;
-  uint64_t count = 0;
-  std::vector<M> history;
-  bool keep_history = false;
-  void set(const M& m) {
-    std::lock_guard<std::mutex> l(mutex);
-    msg = m;
-    ++count;
-    if (keep_history) history.push_back(m);
-  }
-  M get() {
-    std::lock_guard<std::mutex> l(mutex);
-    return msg;
-  }
-  uint64_t n() {
-    std::lock_guard<std::mutex> l(mutex);
-    return count;
-  }
-  void record(bool on) {
-    std::lock_guard<std::mutex> l(mutex);
-    keep_history = on;
-    history.clear();
-  }
-  std::vector<M> recorded() {
-    std::lock_guard<std::mutex> l(mutex);
-    return history;
-  }
-};
 
 class DriveTest : public ::testing::Test {
  protected:

@@ -1,10 +1,16 @@
 // Helpers of the rostest nodes: waiting on conditions with deadlines (sized for
-// user-mode-linux, where each roscpp hand-off costs milliseconds), never fixed sleeps.
+// user-mode-linux, where each roscpp hand-off costs milliseconds), never fixed sleeps; planar
+// poses from nav_msgs/Odometry; the latest message of a topic, with an optional history.
 #pragma once
 
+#include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 
+#include <cmath>
+#include <cstdint>
 #include <functional>
+#include <mutex>
+#include <vector>
 
 namespace diff_drive_can {
 namespace test {
@@ -18,6 +24,52 @@ inline bool waitFor(const std::function<bool()>& pred, double timeout_s) {
   }
   return pred();
 }
+
+struct Pose2 {
+  double x = 0, y = 0, th = 0;
+};
+inline Pose2 poseOf(const nav_msgs::Odometry& o) {
+  const auto& q = o.pose.pose.orientation;
+  return {o.pose.pose.position.x, o.pose.pose.position.y,
+          std::atan2(2 * (q.w * q.z + q.x * q.y), 1 - 2 * (q.y * q.y + q.z * q.z))};
+}
+/// a⁻¹·b in SE(2): the pose b seen from a.
+inline Pose2 relative(const Pose2& a, const Pose2& b) {
+  const double c = std::cos(a.th), s = std::sin(a.th), dx = b.x - a.x, dy = b.y - a.y;
+  return {c * dx + s * dy, -s * dx + c * dy, std::remainder(b.th - a.th, 2 * M_PI)};
+}
+
+template <typename M>
+struct Latest {
+  std::mutex mutex;
+  M msg;
+  uint64_t count = 0;
+  std::vector<M> history;
+  bool keep_history = false;
+  void set(const M& m) {
+    std::lock_guard<std::mutex> l(mutex);
+    msg = m;
+    ++count;
+    if (keep_history) history.push_back(m);
+  }
+  M get() {
+    std::lock_guard<std::mutex> l(mutex);
+    return msg;
+  }
+  uint64_t n() {
+    std::lock_guard<std::mutex> l(mutex);
+    return count;
+  }
+  void record(bool on) {
+    std::lock_guard<std::mutex> l(mutex);
+    keep_history = on;
+    history.clear();
+  }
+  std::vector<M> recorded() {
+    std::lock_guard<std::mutex> l(mutex);
+    return history;
+  }
+};
 
 }  // namespace test
 }  // namespace diff_drive_can

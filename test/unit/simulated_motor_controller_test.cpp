@@ -78,9 +78,19 @@ TEST(SimulatedMotorController, WatchdogFiresExactlyAfterItsTimeAndCommandsRearmI
   EXPECT_EQ(c.status() & protocol::kStatusWatchdog, 0);
 }
 
+TEST(SimulatedMotorController, FirstHeartbeatAfterPowerUpSaysBoot) {
+  SimulatedMotorController c(kNode, kWatchdog);
+  ASSERT_TRUE(c.receive(commandFrame(1.0, true, false, 0), kT0));
+  c.update(kT0, false);  // enabled already: the first heartbeat still says boot
+  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::ControllerState::boot);
+  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::ControllerState::enabled);
+  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::ControllerState::enabled);  // once only
+}
+
 TEST(SimulatedMotorController, StatusBitsLatchUntilTheHeartbeatButEnabledDoesNot) {
   SimulatedMotorController c(kNode, kWatchdog);
-  c.update(kT0, false);  // watchdog (no command yet)
+  c.takeHeartbeat(12.0);  // the power-up heartbeat (boot)
+  c.update(kT0, false);   // watchdog (no command yet)
   ASSERT_TRUE(c.receive(commandFrame(20.0, true, false, 0), kT0 + 1000));
   c.update(kT0 + 1000, true);  // driving, the supply clipped E
   EXPECT_EQ(c.status(), protocol::kStatusEnabled | protocol::kStatusSaturated);

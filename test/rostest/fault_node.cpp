@@ -1,0 +1,691 @@
+// Rostest on vcan: the faults of issue 12 injected on the real bus while the simulated robot
+// drives at 0.3 m/s (fault_sim.launch: sim.launch with the package's CAN timeouts), each
+// asserting what a user sees: the pose against motor_sim's ground truth, no jump in /odom, the
+// level and message in /diagnostics and the frames the base puts on the bus. One fault per
+// test case; each fault_*.test runs one of them on its own simulation.
+// Injection is real: a raw CAN socket of this test writes forged, replayed, malformed,
+// foreign and error frames; `tc` drops one controller's frames at vcan0's egress (clsact +
+// basic/canid + gact drop: the controller falls silent on the bus while it keeps running);
+// `ip link` takes vcan0 down; `pkill` kills motor_sim, which roslaunch respawns.
+#include <diagnostic_msgs/DiagnosticArray.h>
+#include <diff_drive_can/ControllerState.h>
+#include <geometry_msgs/Twist.h>
+#include <gtest/gtest.h>
+#include <linux/can.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <nav_msgs/Odometry.h>
+#include <net/if.h>
+#include <poll.h>
+#include <ros/ros.h>
+#include <sys/socket.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "diff_drive_can/can_protocol.h"
+#include "rostest_helpers.h"
+
+using diff_drive_can::CanFrame;
+using diff_drive_can::test::Latest;
+using diff_drive_can::test::Pose2;
+using diff_drive_can::test::poseOf;
+using diff_drive_can::test::relative;
+using diff_drive_can::test::waitFor;
+namespace protocol = diff_drive_can::protocol;
+
+namespace {
+
+constexpr char kIface[] = "vcan0";
+constexpr double kUmlTimeout = 60.0;  // [s] deadlines for conditions (UML is slow), not physics
+constexpr double kSpeed = 0.3;        // [m/s] the drive speed of every scenario (issue 12)
+/// [m] the largest difference between a step of /odom (consecutive messages) and the robot's
+/// true motion between the same two stamps: a receive stamp that is late by a guest stall of
+/// 30 ms puts 0.3 m/s · 0.03 s = 9 mm on one step. The faults of issue 12 made jumps of 6.5 cm
+/// to 0.62 m. A step across a gap (the pose held, then the gap integrated whole) is motion
+/// and matches the truth.
+constexpr double kMaxOdomStep = 0.015;
+constexpr uint8_t kRight = 1, kLeft = 2;  // node ids (config/can.yaml)
+
+/// A raw CAN socket on vcan0: reads every frame on the bus (the base's commands, the
+/// controllers' feedback) into a history, and writes any frame, error frames too.
+class Bus {
+ public:
+  Bus() {
+    fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
+    sockaddr_can address{};
+    address.can_family = AF_CAN;
+    address.can_ifindex = static_cast<int>(if_nametoindex(kIface));
+    if (fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+    if (fd_ >= 0) reader_ = std::thread([this] { read(); });
+  }
+  ~Bus() {
+    running_ = false;
+    if (reader_.joinable()) reader_.join();
+    if (fd_ >= 0) ::close(fd_);
+  }
+  bool ok() const { return fd_ >= 0; }
+
+  bool write(uint32_t can_id, const uint8_t* data, uint8_t len) {
+    can_frame f{};
+    f.can_id = can_id;
+    f.len = len;
+    std::memcpy(f.data, data, len);
+    for (int attempt = 0; attempt < 100; ++attempt) {  // ENOBUFS: the queue is full, retry
+      if (::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f)) return true;
+      if (errno != ENOBUFS && errno != EAGAIN) return false;
+      ::usleep(200);
+    }
+    return false;
+  }
+  bool write(const CanFrame& f) { return write(f.id, f.data.data(), f.dlc); }
+
+  struct Seen {
+    can_frame frame;
+    ros::WallTime t;
+  };
+  /// The frames seen since the last clear() with this id.
+  std::vector<can_frame> frames(uint32_t id) {
+    std::lock_guard<std::mutex> l(mutex_);
+    std::vector<can_frame> out;
+    for (const Seen& s : seen_) {
+      if (s.frame.can_id == id) out.push_back(s.frame);
+    }
+    return out;
+  }
+  void clear() {
+    std::lock_guard<std::mutex> l(mutex_);
+    seen_.clear();
+  }
+  /// The latest frame with this id since the last clear(); false when none.
+  bool latest(uint32_t id, can_frame& f) {
+    std::lock_guard<std::mutex> l(mutex_);
+    for (auto it = seen_.rbegin(); it != seen_.rend(); ++it) {
+      if (it->frame.can_id == id) {
+        f = it->frame;
+        return true;
+      }
+    }
+    return false;
+  }
+
+ private:
+  void read() {
+    while (running_) {
+      pollfd p{fd_, POLLIN, 0};
+      if (poll(&p, 1, 20) <= 0) continue;
+      can_frame f{};
+      if (::read(fd_, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) continue;
+      std::lock_guard<std::mutex> l(mutex_);
+      if (seen_.size() < 200000) seen_.push_back({f, ros::WallTime::now()});
+    }
+  }
+  int fd_ = -1;
+  std::atomic<bool> running_{true};
+  std::thread reader_;
+  std::mutex mutex_;
+  std::vector<Seen> seen_;
+};
+
+CanFrame toFrame(const can_frame& f) {
+  CanFrame c;
+  c.id = f.can_id & CAN_SFF_MASK;
+  c.dlc = f.len;
+  std::memcpy(c.data.data(), f.data, f.len);
+  return c;
+}
+
+/// Runs a shell command (the rostests run as root in the vcan guest); true on exit 0.
+bool shell(const std::string& command) {
+  const int rc = std::system((command + " >/dev/null 2>&1").c_str());
+  if (rc != 0) std::fprintf(stderr, "fault_node: '%s' failed (%d)\n", command.c_str(), rc);
+  return rc == 0;
+}
+
+/// One controller falls silent on the bus: its feedback and heartbeat frames are dropped at
+/// vcan0's egress, while the controller itself keeps running (and hearing the commands).
+class SilentController {
+ public:
+  explicit SilentController(uint8_t node) {
+    char match[96];
+    std::snprintf(match, sizeof match, "canid(sff 0x%X sff 0x%X)",
+                  protocol::frameId(protocol::FrameType::feedback, node),
+                  protocol::frameId(protocol::FrameType::heartbeat, node));
+    ok_ = shell(std::string("tc qdisc add dev ") + kIface + " clsact") &&
+          shell(std::string("tc filter add dev ") + kIface + " egress protocol all basic match '" +
+                match + "' action drop");
+  }
+  ~SilentController() { end(); }
+  bool ok() const { return ok_; }
+  void end() {
+    if (ok_) shell(std::string("tc qdisc del dev ") + kIface + " clsact");
+    ok_ = false;
+  }
+
+ private:
+  bool ok_ = false;
+};
+
+/// The level and message of a /diagnostics status whose name ends with `name`.
+struct DiagnosticsWatch {
+  std::mutex mutex;
+  std::vector<diagnostic_msgs::DiagnosticStatus> seen;
+  void add(const diagnostic_msgs::DiagnosticArray& a) {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& s : a.status) seen.push_back(s);
+  }
+  /// A status named *name with level ≥ level and `text` in its message, seen since clear().
+  bool sawLevel(const std::string& name, int level, const std::string& text = "") {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& s : seen) {
+      if (s.name.size() >= name.size() &&
+          s.name.compare(s.name.size() - name.size(), name.size(), name) == 0 && s.level >= level &&
+          s.message.find(text) != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  }
+  /// The latest value of key in the latest status named *name; "" when none.
+  std::string value(const std::string& name, const std::string& key) {
+    std::lock_guard<std::mutex> l(mutex);
+    for (auto it = seen.rbegin(); it != seen.rend(); ++it) {
+      if (it->name.size() < name.size() ||
+          it->name.compare(it->name.size() - name.size(), name.size(), name) != 0) {
+        continue;
+      }
+      for (const auto& kv : it->values) {
+        if (kv.key == key) return kv.value;
+      }
+      return "";
+    }
+    return "";
+  }
+  void clear() {
+    std::lock_guard<std::mutex> l(mutex);
+    seen.clear();
+  }
+};
+
+class FaultTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    odom_.record(true);
+    truth_.record(true);
+    odom_sub_ = nh_.subscribe<nav_msgs::Odometry>(
+        "odom", 200, [this](const nav_msgs::Odometry::ConstPtr& m) { odom_.set(*m); });
+    truth_sub_ = nh_.subscribe<nav_msgs::Odometry>(
+        "ground_truth", 100, [this](const nav_msgs::Odometry::ConstPtr& m) { truth_.set(*m); });
+    state_sub_ = nh_.subscribe<diff_drive_can::ControllerState>(
+        "controller_state", 200,
+        [this](const diff_drive_can::ControllerState::ConstPtr& m) { state_.set(*m); });
+    diag_sub_ = nh_.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 100,
+        [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) { diagnostics_.add(*m); });
+    cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+    spinner_.start();
+    running_ = true;
+    publisher_ = std::thread([this] {
+      ros::WallRate rate(50);
+      while (running_ && ros::ok()) {
+        geometry_msgs::Twist t;
+        t.linear.x = v_;
+        cmd_pub_.publish(t);
+        rate.sleep();
+      }
+    });
+    ASSERT_TRUE(bus_.ok()) << "no raw CAN socket on " << kIface;
+    ASSERT_TRUE(
+        waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kUmlTimeout))
+        << "odom " << odom_.n() << ", ground_truth " << truth_.n() << ", controller_state "
+        << state_.n();
+    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+        << "controllers never online";
+    odom0_ = poseOf(odom_.get());
+    truth0_ = poseOf(truth_.get());
+  }
+  void TearDown() override {
+    running_ = false;
+    if (publisher_.joinable()) publisher_.join();
+  }
+
+  /// Drives at kSpeed until the robot has rolled 0.15 m on ground truth (at speed, steady).
+  void driveToSpeed() {
+    v_ = kSpeed;
+    ASSERT_TRUE(
+        waitFor([&] { return relative(truth0_, poseOf(truth_.get())).x > 0.15; }, kUmlTimeout))
+        << "the robot does not drive";
+  }
+  /// Keeps driving until the robot has rolled `metres` more on ground truth.
+  void driveFurther(double metres) {
+    const Pose2 from = poseOf(truth_.get());
+    ASSERT_TRUE(waitFor(
+        [&] {
+          const Pose2 p = poseOf(truth_.get());
+          return std::hypot(p.x - from.x, p.y - from.y) > metres;
+        },
+        kUmlTimeout))
+        << "the robot does not drive on";
+  }
+  /// Commands 0 and waits for rest: ground truth below 1 mm/s for 0.5 s of its stamps.
+  void stopAndWait() {
+    v_ = 0.0;
+    ros::Time rest_since;
+    uint64_t seen = truth_.n();
+    ASSERT_TRUE(waitFor(
+        [&] {
+          if (truth_.n() == seen) return false;
+          seen = truth_.n();
+          const auto m = truth_.get();
+          if (std::abs(m.twist.twist.linear.x) >= 1e-3 ||
+              std::abs(m.twist.twist.angular.z) >= 1e-3) {
+            rest_since = ros::Time();
+            return false;
+          }
+          if (rest_since.isZero()) rest_since = m.header.stamp;
+          return (m.header.stamp - rest_since).toSec() >= 0.5;
+        },
+        kUmlTimeout))
+        << "robot does not come to rest";
+    // Odometry publishes from the feedback, which keeps coming at rest: let it catch up.
+    const uint64_t n = odom_.n();
+    ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kUmlTimeout));
+  }
+  /// Odometry against ground truth since SetUp: the error of position [m] and heading [rad].
+  void poseError(double& position, double& heading) {
+    const Pose2 od = relative(odom0_, poseOf(odom_.get()));
+    const Pose2 tr = relative(truth0_, poseOf(truth_.get()));
+    position = std::hypot(od.x - tr.x, od.y - tr.y);
+    heading = std::abs(std::remainder(od.th - tr.th, 2 * M_PI));
+    std::fprintf(stderr,
+                 "fault_node: odometry (%.4f %.4f %.4f), ground truth (%.4f %.4f %.4f): "
+                 "error %.4f m, %.3f deg\n",
+                 od.x, od.y, od.th, tr.x, tr.y, tr.th, position, heading * 180 / M_PI);
+  }
+  /// Ground truth at stamp t, interpolated between its samples; false outside them or across
+  /// a restart of motor_sim (its world starts again at the origin: a jump > 5 cm).
+  static bool truthAt(const std::vector<nav_msgs::Odometry>& truth, const ros::Time& t,
+                      Pose2& pose) {
+    const auto after = std::lower_bound(
+        truth.begin(), truth.end(), t,
+        [](const nav_msgs::Odometry& m, const ros::Time& t) { return m.header.stamp < t; });
+    if (after == truth.begin() || after == truth.end()) return false;
+    const Pose2 a = poseOf(*(after - 1)), b = poseOf(*after);
+    if (std::hypot(b.x - a.x, b.y - a.y) > 0.05) return false;
+    const double span = (after->header.stamp - (after - 1)->header.stamp).toSec();
+    const double f = span > 0 ? (t - (after - 1)->header.stamp).toSec() / span : 0.0;
+    pose = {a.x + f * (b.x - a.x), a.y + f * (b.y - a.y),
+            a.th + f * std::remainder(b.th - a.th, 2 * M_PI)};
+    return true;
+  }
+  /// The largest difference [m] between a step of /odom and the true motion between the same
+  /// stamps (both as motions of the robot's body, relative(before, after)), since SetUp.
+  double largestOdomStep() {
+    const auto odom = odom_.recorded();
+    const auto truth = truth_.recorded();
+    double worst = 0.0, worst_step = 0.0;
+    size_t compared = 0;
+    for (size_t i = 1; i < odom.size(); ++i) {
+      Pose2 ta, tb;
+      if (!truthAt(truth, odom[i - 1].header.stamp, ta) ||
+          !truthAt(truth, odom[i].header.stamp, tb)) {
+        continue;
+      }
+      const Pose2 od = relative(poseOf(odom[i - 1]), poseOf(odom[i])), tr = relative(ta, tb);
+      const double d = std::hypot(od.x - tr.x, od.y - tr.y);
+      ++compared;
+      if (d > worst) {
+        worst = d;
+        worst_step = std::hypot(od.x, od.y);
+      }
+    }
+    std::fprintf(stderr,
+                 "fault_node: /odom steps vs ground truth: worst difference %.4f m (a step of "
+                 "%.4f m), %zu of %zu steps compared\n",
+                 worst, worst_step, compared, odom.size());
+    EXPECT_GT(compared, odom.size() / 2) << "ground truth does not cover the odometry";
+    return worst;
+  }
+  /// Decoded commands the base sent to `node` since bus_.clear().
+  std::vector<protocol::VoltageCommand> commandsTo(uint8_t node) {
+    std::vector<protocol::VoltageCommand> out;
+    for (const can_frame& f : bus_.frames(protocol::frameId(protocol::FrameType::command, node))) {
+      protocol::VoltageCommand c;
+      if (protocol::decodeCommand(toFrame(f), node, c) == protocol::CodecStatus::ok) {
+        out.push_back(c);
+      }
+    }
+    return out;
+  }
+  /// The latest feedback frame of `node` on the bus, decoded.
+  bool latestFeedback(uint8_t node, protocol::EncoderFeedback& fb) {
+    can_frame f;
+    if (!bus_.latest(protocol::frameId(protocol::FrameType::feedback, node), f)) return false;
+    return protocol::decodeFeedback(toFrame(f), node, fb) == protocol::CodecStatus::ok;
+  }
+  /// The largest |voltage| the base commanded in controller_state since SetUp... recorded.
+  ros::NodeHandle nh_;
+  ros::AsyncSpinner spinner_{2};
+  Latest<nav_msgs::Odometry> odom_, truth_;
+  Latest<diff_drive_can::ControllerState> state_;
+  DiagnosticsWatch diagnostics_;
+  ros::Subscriber odom_sub_, truth_sub_, state_sub_, diag_sub_;
+  ros::Publisher cmd_pub_;
+  std::thread publisher_;
+  std::atomic<bool> running_{false};
+  std::atomic<double> v_{0.0};
+  Bus bus_;
+  Pose2 odom0_, truth0_;
+};
+
+}  // namespace
+
+// Issue 12, row 1: one controller silent for 0.6 s while driving straight (the other keeps
+// reporting) left odometry 0.53 m / 32° off. Now: the base brakes both (on_controller_loss:
+// brake), odometry holds the pose while the left wheel is missing and integrates the gap from
+// its absolute ticks when it is back. Target: within 2 cm / 1° of ground truth.
+TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
+  driveToSpeed();
+  bus_.clear();
+  diagnostics_.clear();
+  {
+    SilentController silent(kLeft);
+    ASSERT_TRUE(silent.ok()) << "cannot install the tc drop filter on " << kIface;
+    ros::WallDuration(0.6).sleep();  // the fault's duration (the stimulus, not a wait)
+  }
+  // While the left one was silent the base sent Brake = 1 to both.
+  const auto right = commandsTo(kRight), left = commandsTo(kLeft);
+  const auto braked = [](const std::vector<protocol::VoltageCommand>& cs) {
+    return std::count_if(cs.begin(), cs.end(), [](const protocol::VoltageCommand& c) {
+      return c.brake && !c.enable && c.voltage == 0.0;
+    });
+  };
+  std::fprintf(stderr, "fault_node: %ld of %zu right and %ld of %zu left commands braked\n",
+               braked(right), right.size(), braked(left), left.size());
+  EXPECT_GT(braked(right), 0) << "the right controller (online) was not braked";
+  EXPECT_GT(braked(left), 0) << "the silent left controller was not braked";
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("Motor controllers", 2, "offline"); },
+                      kUmlTimeout))
+      << "no ERROR 'offline' in /diagnostics";
+  // Back online: driving again.
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  driveFurther(0.1);
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.02);
+  EXPECT_LT(heading, 1.0 * M_PI / 180);
+  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+}
+
+// Row 2: vcan0 down for 2 s, then up, dropped the 52 mm rolled during the outage (5 cm).
+// Target: within 1 cm; "CAN link" ERROR during the outage, WARN "recovered after" after it.
+TEST_F(FaultTest, InterfaceDownForTwoSecondsLosesNoMotion) {
+  driveToSpeed();
+  diagnostics_.clear();
+  ASSERT_TRUE(shell(std::string("ip link set ") + kIface + " down"));
+  ros::WallDuration(2.0).sleep();  // the outage
+  ASSERT_TRUE(shell(std::string("ip link set ") + kIface + " up"));
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("CAN link", 2); }, kUmlTimeout))
+      << "no ERROR of the CAN link in /diagnostics";
+  EXPECT_TRUE(
+      waitFor([&] { return diagnostics_.sawLevel("CAN link", 1, "recovered after"); }, kUmlTimeout))
+      << "no WARN 'recovered after' of the CAN link";
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  driveFurther(0.1);
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.01);
+  EXPECT_LT(heading, 1.0 * M_PI / 180);
+  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+}
+
+// Row 3: one feedback frame with a tick jump of +10⁶ (counter + 1) made /odom jump 6.5 cm / 25°
+// with diagnostics at level 0. Now it is rejected and counted.
+TEST_F(FaultTest, ForgedTickJumpIsRejectedAndCounted) {
+  driveToSpeed();
+  protocol::EncoderFeedback fb;
+  ASSERT_TRUE(waitFor([&] { return latestFeedback(kRight, fb); }, kUmlTimeout));
+  fb.ticks += 1000000;
+  fb.counter = static_cast<uint8_t>(fb.counter + 1);
+  CanFrame forged;
+  ASSERT_EQ(protocol::encodeFeedback(kRight, fb, forged), protocol::CodecStatus::ok);
+  diagnostics_.clear();
+  ASSERT_TRUE(bus_.write(forged));
+  EXPECT_TRUE(waitFor(
+      [&] {
+        // tick rate, or counter when the real frame with that counter got there first
+        const std::string n = diagnostics_.value("Motor controllers", "right rejected samples");
+        return !n.empty() && std::stoul(n) >= 1;
+      },
+      kUmlTimeout))
+      << "the forged frame is not counted as rejected";
+  driveFurther(0.1);
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.01);
+  EXPECT_LT(heading, 1.0 * M_PI / 180);
+  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+}
+
+// Row 4: a 0.5 s-old feedback frame replayed five times made /odom jump 7.4 cm / 29° and drove
+// the right wheel to 12 V. Now: rejected (counter steps back), the run makes the wheel
+// implausible (ERROR, the loss reaction), the real stream ends it.
+TEST_F(FaultTest, ReplayedFeedbackIsRejected) {
+  driveToSpeed();
+  can_frame old;
+  ASSERT_TRUE(waitFor(
+      [&] { return bus_.latest(protocol::frameId(protocol::FrameType::feedback, kRight), old); },
+      kUmlTimeout));
+  driveFurther(0.15);  // 0.5 s at 0.3 m/s
+  diagnostics_.clear();
+  state_.record(true);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(bus_.write(toFrame(old)));
+  EXPECT_TRUE(waitFor(
+      [&] {
+        const std::string n = diagnostics_.value("Motor controllers", "right rejected samples");
+        return !n.empty() && std::stoul(n) >= 5;
+      },
+      kUmlTimeout))
+      << "the replayed frames are not all rejected";
+  driveFurther(0.1);
+  const auto states = state_.recorded();
+  state_.record(false);
+  double worst_voltage = 0.0;
+  for (const auto& s : states) worst_voltage = std::max(worst_voltage, std::abs(s.right_voltage));
+  std::fprintf(stderr, "fault_node: largest right voltage after the replay %.2f V\n",
+               worst_voltage);
+  EXPECT_LT(worst_voltage, 11.0) << "the replay drove the right wheel towards the supply";
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.01);
+  EXPECT_LT(heading, 1.0 * M_PI / 180);
+  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+}
+
+// Row 5: random frames, some of them on the feedback ids, made /odom jump 0.62 m / 142° and
+// saturated the left wheel, with diagnostics at level 0. Now: all rejected, nothing jumps.
+TEST_F(FaultTest, RandomFramesOnTheFeedbackIdsAreRejected) {
+  driveToSpeed();
+  std::mt19937 random(12);  // fixed seed: the same frames every run
+  const uint32_t ids[] = {protocol::frameId(protocol::FrameType::feedback, kRight),
+                          protocol::frameId(protocol::FrameType::feedback, kLeft), 0x123, 0x7FF};
+  int sent = 0;
+  for (int burst = 0; burst < 50; ++burst) {  // 2000 frames over about 1 s
+    for (int i = 0; i < 40; ++i) {
+      uint8_t data[8];
+      for (uint8_t& b : data) b = static_cast<uint8_t>(random());
+      sent += bus_.write(ids[random() % 4], data, 8) ? 1 : 0;
+    }
+    ros::WallDuration(0.02).sleep();
+  }
+  std::fprintf(stderr, "fault_node: %d random frames sent\n", sent);
+  EXPECT_GT(sent, 1000);
+  EXPECT_TRUE(waitFor(
+      [&] {
+        const std::string r = diagnostics_.value("Motor controllers", "right rejected samples");
+        const std::string l = diagnostics_.value("Motor controllers", "left rejected samples");
+        return !r.empty() && !l.empty() && std::stoul(r) + std::stoul(l) >= 100;
+      },
+      kUmlTimeout))
+      << "random frames are not counted as rejected";
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  driveFurther(0.1);
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.01);
+  EXPECT_LT(heading, 1.0 * M_PI / 180);
+  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+}
+
+// Row 6: another sender put −3 V commands on 0x201 at 100 Hz for 3 s and the robot turned
+// 208° with nothing reported. Now: a bus conflict, "CAN link" ERROR naming 0x201, Brake = 1 to
+// both while it lasts, driving again once the bus has been clean for bus_conflict_clear_time.
+TEST_F(FaultTest, ForeignCommandsAreABusConflict) {
+  driveToSpeed();
+  const Pose2 before = poseOf(truth_.get());
+  diagnostics_.clear();
+  protocol::VoltageCommand foreign;
+  foreign.voltage = -3.0;
+  foreign.enable = true;
+  CanFrame frame;
+  bus_.clear();
+  for (int i = 0; i < 300; ++i) {  // 3 s at 100 Hz
+    foreign.counter = static_cast<uint8_t>(i);
+    ASSERT_EQ(protocol::encodeCommand(kRight, foreign, frame), protocol::CodecStatus::ok);
+    bus_.write(frame);
+    ros::WallDuration(0.01).sleep();
+  }
+  const Pose2 after = poseOf(truth_.get());
+  std::fprintf(stderr, "fault_node: heading changed %.1f deg during 3 s of foreign commands\n",
+               std::remainder(after.th - before.th, 2 * M_PI) * 180 / M_PI);
+  EXPECT_TRUE(diagnostics_.sawLevel("CAN link", 2, "bus conflict")) << "no bus conflict ERROR";
+  EXPECT_TRUE(diagnostics_.sawLevel("CAN link", 2, "0x201")) << "the ERROR does not name 0x201";
+  // The base's own frames on 0x202 during the conflict (its 0x201 frames are not told apart
+  // from the foreign ones by id; the left ones are all the base's): braked.
+  const auto left = commandsTo(kLeft);
+  const long braked = std::count_if(left.begin(), left.end(),
+                                    [](const protocol::VoltageCommand& c) { return c.brake; });
+  std::fprintf(stderr, "fault_node: %ld of %zu left commands braked during the conflict\n", braked,
+               left.size());
+  EXPECT_GT(braked, static_cast<long>(left.size() / 2));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+      << "the base does not resume once the bus is clean";
+  driveFurther(0.05);
+}
+
+// Row 7: a CAN_ERR_BUSOFF error frame: the socket was reopened within 2 ms and "CAN link"
+// stayed level 0 "ready". Now the outage is a state: nothing sent until the reopen, then a WARN
+// "recovered after N ms (bus_off)" in /diagnostics.
+TEST_F(FaultTest, BusOffIsAnOutageAndItsRecoveryIsReported) {
+  driveToSpeed();
+  diagnostics_.clear();
+  uint8_t data[CAN_ERR_DLC] = {};
+  ASSERT_TRUE(bus_.write(CAN_ERR_FLAG | CAN_ERR_BUSOFF, data, CAN_ERR_DLC));
+  EXPECT_TRUE(
+      waitFor([&] { return diagnostics_.sawLevel("CAN link", 1, "recovered after"); }, kUmlTimeout))
+      << "no WARN 'recovered after' of the CAN link";
+  EXPECT_TRUE(
+      waitFor([&] { return diagnostics_.value("CAN link", "bus-off count") == "1"; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  driveFurther(0.05);
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.01);
+}
+
+// Row 8: DLC-4 frames on 0x181 were ignored but counted nowhere visible. Now: counted.
+TEST_F(FaultTest, MalformedFeedbackIsCountedInDiagnostics) {
+  driveToSpeed();
+  const uint8_t data[4] = {1, 2, 3, 4};
+  for (int i = 0; i < 10; ++i) {
+    ASSERT_TRUE(bus_.write(protocol::frameId(protocol::FrameType::feedback, kRight), data, 4));
+  }
+  EXPECT_TRUE(waitFor(
+      [&] {
+        const std::string n = diagnostics_.value("Motor controllers", "right malformed frames");
+        return !n.empty() && std::stoul(n) >= 10;
+      },
+      kUmlTimeout))
+      << "the malformed frames are not counted";
+  EXPECT_TRUE(state_.get().enable);  // nothing else happened
+}
+
+// Row 10: motor_sim killed (kill -9) and restarted by roslaunch (respawn): offline at once, 0 V
+// sent, back to driving when its feedback returns; its restart (a `boot` heartbeat) is a new
+// baseline, so /odom does not jump although the new controller counts from 0.
+TEST_F(FaultTest, ControllerRestartIsABaselineWithoutAJump) {
+  driveToSpeed();
+  diagnostics_.clear();
+  const ros::Time killed = ros::Time::now();
+  ASSERT_TRUE(shell("pkill -9 -x motor_sim"));
+  EXPECT_TRUE(waitFor([&] { return !state_.get().enable; }, kUmlTimeout))
+      << "the base does not notice the dead controllers";
+  const ros::Time restarted = ros::Time::now();  // not before: the base saw it dead
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("Motor controllers", 2, "offline"); },
+                      kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+      << "the base does not resume after motor_sim's restart";
+  const Pose2 restart = poseOf(odom_.get());
+  ASSERT_TRUE(waitFor(
+      [&] {
+        const Pose2 p = poseOf(odom_.get());
+        return std::hypot(p.x - restart.x, p.y - restart.y) > 0.05;
+      },
+      kUmlTimeout))
+      << "odometry does not follow the restarted controllers";
+  const std::string baselines = diagnostics_.value("Motor controllers", "right baselines");
+  std::fprintf(stderr, "fault_node: right baselines %s\n", baselines.c_str());
+  // Across the restart: the new motor_sim's robot starts at rest at its origin, so the pose
+  // must not move between the last message before the kill and the first after the restart.
+  const auto odom = odom_.recorded();
+  const nav_msgs::Odometry* before = nullptr;
+  const nav_msgs::Odometry* first_after = nullptr;
+  for (const auto& m : odom) {
+    if (m.header.stamp < killed) before = &m;
+    if (m.header.stamp > restarted && first_after == nullptr) first_after = &m;
+  }
+  ASSERT_TRUE(before != nullptr && first_after != nullptr);
+  const Pose2 across = relative(poseOf(*before), poseOf(*first_after));
+  for (const auto& m : odom) {  // the trail around the restart, for a failure's reader
+    if (m.header.stamp > killed - ros::Duration(0.2) &&
+        m.header.stamp < restarted + ros::Duration(2.0)) {
+      const Pose2 p = poseOf(m);
+      std::fprintf(stderr, "fault_node: odom %.3f: (%.4f %.4f %.4f)\n", m.header.stamp.toSec(), p.x,
+                   p.y, p.th);
+    }
+  }
+  std::fprintf(stderr, "fault_node: killed %.3f, offline seen %.3f\n", killed.toSec(),
+               restarted.toSec());
+  std::fprintf(stderr, "fault_node: /odom moved %.4f m across the restart\n",
+               std::hypot(across.x, across.y));
+  EXPECT_LT(std::hypot(across.x, across.y), kMaxOdomStep);
+}
+
+int main(int argc, char** argv) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, "fault_test");
+  const int rc = RUN_ALL_TESTS();
+  if (::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
+    std::fprintf(stderr, "fault_test: --gtest_filter selects no test case\n");
+    return 1;
+  }
+  return rc;
+}
