@@ -108,3 +108,44 @@ if(CATKIN_ENABLE_TESTING)
     add_rostest(${t})
   endforeach()
 endif()
+
+# Benchmarks (bench/; scripts/bench runs them and writes doc/BENCHMARKS.md). With
+# BENCH_ANCHOR_SRC (a ros_controllers checkout) its diff_drive_controller odometry.cpp/.h are
+# compiled unmodified as the anchor the report compares against; without it the benchmarks
+# build without the anchor and the report says "anchor unavailable".
+find_package(benchmark REQUIRED)
+set(BENCH_ANCHOR_SRC "" CACHE PATH "ros_controllers checkout for the benchmarks' anchor (empty: none)")
+set(BENCH_BUILD "${CMAKE_BUILD_TYPE}, ${CMAKE_CXX_COMPILER_ID} ${CMAKE_CXX_COMPILER_VERSION}, flags:${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_RELEASE}")
+set(BENCH_DEFINITIONS BENCH_BUILD="${BENCH_BUILD}")
+set(BENCH_ANCHOR_ODOMETRY ${BENCH_ANCHOR_SRC}/diff_drive_controller/src/odometry.cpp)
+unset(BENCH_ANCHOR_LIBRARY)
+if(BENCH_ANCHOR_SRC AND EXISTS ${BENCH_ANCHOR_ODOMETRY})
+  find_package(Boost REQUIRED)  # accumulators, header-only
+  execute_process(COMMAND git -C ${BENCH_ANCHOR_SRC} rev-parse HEAD OUTPUT_VARIABLE BENCH_ANCHOR_COMMIT
+                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  if(NOT BENCH_ANCHOR_COMMIT)
+    set(BENCH_ANCHOR_COMMIT "unknown commit")
+  endif()
+  add_library(bench_anchor_ddc_odometry STATIC ${BENCH_ANCHOR_ODOMETRY})
+  target_include_directories(bench_anchor_ddc_odometry SYSTEM PUBLIC
+                             ${BENCH_ANCHOR_SRC}/diff_drive_controller/include ${Boost_INCLUDE_DIRS})
+  target_compile_options(bench_anchor_ddc_odometry PRIVATE -w)  # its code, its warnings
+  target_link_libraries(bench_anchor_ddc_odometry ${catkin_LIBRARIES})  # ros::Time (rostime)
+  set(BENCH_ANCHOR_LIBRARY bench_anchor_ddc_odometry)
+  list(APPEND BENCH_DEFINITIONS BENCH_HAVE_ANCHOR
+       BENCH_ANCHOR_COMMIT="ros_controllers ${BENCH_ANCHOR_COMMIT}")
+  message(STATUS "benchmarks: anchor from ${BENCH_ANCHOR_SRC} (${BENCH_ANCHOR_COMMIT})")
+elseif(BENCH_ANCHOR_SRC)
+  message(WARNING "benchmarks: no ${BENCH_ANCHOR_ODOMETRY}: built without the anchor")
+endif()
+add_library(diff_drive_can_bench_streams STATIC bench/wheel_streams.cpp)
+target_link_libraries(diff_drive_can_bench_streams diff_drive_can_core)
+add_executable(bench_core bench/core_benchmark.cpp)
+target_link_libraries(bench_core benchmark::benchmark)
+add_executable(bench_odometry_accuracy bench/odometry_accuracy.cpp)
+add_executable(bench_twist_lag bench/twist_lag.cpp)
+foreach(name bench_core bench_odometry_accuracy bench_twist_lag)
+  target_compile_definitions(${name} PRIVATE ${BENCH_DEFINITIONS})
+  target_link_libraries(${name} diff_drive_can_bench_streams ${BENCH_ANCHOR_LIBRARY} diff_drive_can_core)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
