@@ -7,9 +7,12 @@
 // Pose: q' = ᑫT_V·V integrated exactly over the step, assuming a constant twist between two
 // samples (a circular arc):
 //   x += Δs·cos(θ + Δθ/2)·sinc(Δθ/2),  y += Δs·sin(θ + Δθ/2)·sinc(Δθ/2),  θ += Δθ,
-// sinc(h) = sin(h)/h evaluated by its Taylor series below kSmallAngleThreshold, so there is no
-// division by a tiny Δθ and a straight line (Δθ = 0) is x += Δs·cosθ exactly. x, y, θ are
-// compensated (Neumaier) sums, so 1e5 steps round like one: a 9.5 m circle closes to ~1e-14 m.
+// sinc(h) = sin(h)/h and sin h, cos h evaluated by their Taylor series below
+// kSmallAngleThreshold, so there is no division by a tiny Δθ and a straight line (Δθ = 0) is
+// x += Δs·cosθ exactly. cos(θ + h), sin(θ + h) come by angle addition from cos θ, sin θ, which
+// are carried from step to step (rotated by 2h) and evaluated afresh every kTrigRefreshInterval
+// steps and after any step with |h| ≥ kSmallAngleThreshold: a period costs no libm call. x, y, θ
+// are compensated (Neumaier) sums, so 1e5 steps round like one: a 9.5 m circle closes to ~1e-14 m.
 //
 // Twist: displacement over elapsed sample time across a window of `velocity_window` seconds,
 //   v = (s_now − s_old)/(t_now − t_old),  ω = (θ_now − θ_old)/(t_now − t_old),
@@ -21,7 +24,8 @@
 // lags by (t_now − t_old)/2 ≈ velocity_window/2 (twistDelay()). A longer window averages
 // more encoder quantisation (σ_v ∝ 1/window) at the cost of more lag.
 //
-// Covariance (seed's ᵛT_W and the Jacobians of the arc update, per step):
+// Covariance (seed's ᵛT_W and the Jacobians of the arc update, per step, element by element
+// on the symmetric 3×3 P, no temporaries):
 //   P ← F·P·Fᵀ + G·Q·Gᵀ,  F = ∂q⁺/∂q,  G = ∂q⁺/∂[Δφ_D Δφ_E],
 //   Q = diag(k·|Δφ_D|, k·|Δφ_E|)  with k = slip_variance_rate (wheel slip, grows with travel).
 // Encoder quantisation adds σ_q² = encoder_resolution²/12 per reading, but it does not
@@ -72,8 +76,11 @@ class Odometry {
   /// Ring-buffer capacity: the window holds at most this many samples (0.05 s at up to
   /// ~10 kHz). Beyond it the oldest samples drop out and the window span shrinks.
   static constexpr std::size_t kWindowCapacity = 512;
-  /// Below this |Δθ/2| [rad], sinc(h) = 1 − h²/6 + h⁴/120 (truncation h⁶/5040 < 2e-22).
-  static constexpr double kSmallAngleThreshold = 1e-3;
+  /// Below this |Δθ/2| [rad] (a turn of 2 rad/s over 0.1 s), sinc, sin and cos of h are Taylor
+  /// series to h⁸ (sinc, truncation < 3e-18) and h¹⁰ (cos, < 3e-21); above it, libm.
+  static constexpr double kSmallAngleThreshold = 0.1;
+  /// cos θ, sin θ are evaluated afresh after this many rotations by the step angle [steps].
+  static constexpr int kTrigRefreshInterval = 64;
 
   /// @pre params.validate() is empty (checked at start-up, not here).
   explicit Odometry(const OdometryParameters& params = OdometryParameters());
@@ -113,6 +120,10 @@ class Odometry {
   const OdometryParameters& parameters() const { return params_; }
 
  private:
+  /// Upper triangle of a symmetric 3×3 covariance of [x y θ] [m², m·rad, rad²].
+  struct SymmetricCovariance {
+    double xx = 0, xy = 0, xt = 0, yy = 0, yt = 0, tt = 0;
+  };
   struct WindowSample {
     int64_t stamp_ns;  ///< sample stamp [ns]
     double s;          ///< cumulative path length since the baseline [m]
@@ -120,31 +131,43 @@ class Odometry {
   };
 
   void integratePose(double ds, double dtheta, double dphi_D, double dphi_E);
-  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step: ds = Δs [m], h = Δθ/2 [rad], c, s = cos, sin of
-  /// the mean heading θ + h, sinc_h = sinc(h), dphi_D, dphi_E = Δφ_D, Δφ_E [rad].
-  void propagateCovariance(double ds, double h, double c, double s, double sinc_h, double dphi_D,
-                           double dphi_E);
+  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step: ds = Δs [m], c, s = cos, sin of the mean heading
+  /// θ + h (h = Δθ/2 [rad]), sinc_h = sinc(h), dsinc_h = sinc'(h), dphi_D, dphi_E = Δφ_D, Δφ_E
+  /// [rad].
+  void propagateCovariance(double ds, double c, double s, double sinc_h, double dsinc_h,
+                           double dphi_D, double dphi_E);
   void pushWindowSample(int64_t stamp_ns);
-  /// Covariance of one reading's quantisation mapped to the pose at heading θ: G₀·Σ_q·G₀ᵀ.
-  Eigen::Matrix3d readingCovariance(double heading) const;
+  /// cos_heading_, sin_heading_ from heading().
+  void refreshHeadingTrig();
+  /// P += G₀·Σ_q·G₀ᵀ: one reading's quantisation mapped to the pose at the current heading.
+  void addReadingCovariance(SymmetricCovariance& P) const;
   const WindowSample& windowAt(std::size_t i) const;  ///< 0 = oldest
 
   OdometryParameters params_;
   Eigen::Matrix2d T_VW_;     ///< ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ] [m, rad]
   double sigma_q2_ = 0.0;    ///< quantisation variance of one reading [rad²]
+  double reading_ss_ = 0.0;  ///< σ_q²·|row 0 of ᵛT_W|² [m²] (addReadingCovariance)
+  double reading_st_ = 0.0;  ///< σ_q²·row 0 · row 1 of ᵛT_W [m·rad]
+  double reading_tt_ = 0.0;  ///< σ_q²·|row 1 of ᵛT_W|² [rad²]
   int64_t window_ns_ = 0;    ///< velocity_window [ns]
   bool covariance_enabled_;  ///< encoder_resolution or slip_variance_rate set
+  Eigen::Matrix2d T_WV_;  ///< ᵂT_V = (ᵛT_W)⁻¹: [Δs Δθ] [m, rad] → [Δφ_D Δφ_E] [rad]
+  /// Products of ᵛT_W's entries for M = ᵛT_W·Q·ᵀᵛT_W: t₀₀², t₀₁², t₀₀t₁₀, t₀₁t₁₁, t₁₀², t₁₁².
+  std::array<double, 6> T_VW_sq_;
 
   // Pose as compensated sums value + rounding error (see addCompensated in the source).
-  double x_ = 0.0;          ///< [m]
-  double y_ = 0.0;          ///< [m]
-  double heading_ = 0.0;    ///< [rad], wrapped to [−π, π]
-  double x_c_ = 0.0;        ///< rounding error carried with x_ [m]
-  double y_c_ = 0.0;        ///< rounding error carried with y_ [m]
-  double heading_c_ = 0.0;  ///< rounding error carried with heading_ [rad]
-  double linear_ = 0.0;     ///< [m/s]
-  double angular_ = 0.0;    ///< [rad/s]
-  Eigen::Matrix3d P_;       ///< propagated pose covariance (without the latest reading)
+  double x_ = 0.0;            ///< [m]
+  double y_ = 0.0;            ///< [m]
+  double heading_ = 0.0;      ///< [rad], wrapped to [−π, π]
+  double x_c_ = 0.0;          ///< rounding error carried with x_ [m]
+  double y_c_ = 0.0;          ///< rounding error carried with y_ [m]
+  double heading_c_ = 0.0;    ///< rounding error carried with heading_ [rad]
+  double cos_heading_ = 1.0;  ///< cos heading() [1]
+  double sin_heading_ = 0.0;  ///< sin heading() [1]
+  int trig_age_ = 0;          ///< rotations since cos_heading_, sin_heading_ were evaluated
+  double linear_ = 0.0;       ///< [m/s]
+  double angular_ = 0.0;      ///< [rad/s]
+  SymmetricCovariance P_;     ///< propagated pose covariance (without the latest reading)
 
   bool has_baseline_ = false;
   bool baseline_counted_ = false;  ///< its reading's covariance is in P_, no update since
