@@ -345,10 +345,21 @@ def check_test_suite():
 
 
 def check_bench():
-    """scripts/bench prints ns per call (its setup step is check_setup's: --no-setup)."""
-    rc, out = run("scripts/bench --no-setup", timeout=DEMO_S)
-    assert rc == 0, out[-4000:]
-    assert re.search(r"^Odometry::update\s+[0-9.]+ ns$", out, re.M), out
+    """scripts/bench runs every benchmark and writes its report (its setup step is check_setup's:
+    --no-setup; --quick: one short repetition, CI measures nothing; --out: not over doc/)."""
+    out_dir = tempfile.mkdtemp(prefix="doc_commands_bench_")
+    try:
+        rc, out = run("scripts/bench --no-setup --quick --out %s" % out_dir, timeout=DEMO_S)
+        assert rc == 0, out[-4000:]
+        assert re.search(r"^odometry update, covariance on\s+[0-9.]+ ns", out, re.M), out
+        with open(os.path.join(out_dir, "BENCHMARKS.md")) as f:
+            report = f.read()
+        for section in ("## Core costs", "## Accuracy", "## Twist lag and noise",
+                        "## 1 kHz in the vcan guest", "## Latency next to its floor",
+                        "## Tracking: feed-forward vs PI"):
+            assert section in report, section
+    finally:
+        shutil.rmtree(out_dir, ignore_errors=True)
 
 
 def check_rviz_screenshot():

@@ -1,0 +1,302 @@
+#!/usr/bin/env python3
+"""Writes doc/BENCHMARKS.md (and doc/bench/*.png) from one scripts/bench run.
+
+Inputs: the Google Benchmark JSON of bench_core (medians of the repetitions), and the JSON that
+bench_odometry_accuracy and bench_twist_lag print. Every number in the report comes from these
+files; the machine (CPU model from /proc/cpuinfo), the build, the date and the command are
+stated with every table. Prints the core costs (one line each) on stdout.
+"""
+import argparse
+import json
+import os
+import platform
+
+TARGETS = {  # benchmark name -> target [ns] (issue #11)
+    "odometry/package_covariance_on": 15.0,
+    "controller/limiter_and_wheel_speed_controller": 30.0,
+    "frame/feedback_encode_decode": 15.0,
+    "frame/command_encode_decode": 15.0,
+}
+ODOMETRY_SPEEDUP_TARGET = 2.8  # ddc / this package, covariance on
+LABELS = {
+    "odometry/ddc": "ros_controllers ddc `Odometry::update` (anchor, rolling window 10)",
+    "odometry/package_covariance_off": "this package `Odometry::update`, covariance off",
+    "odometry/package_covariance_on": "this package `Odometry::update`, covariance on (as the odometry node runs it)",
+    "odometry/package_covariance_on_with_queries":
+        "this package, covariance on + `poseCovariance()` + `twistCovariance()` (the node's per-sample work)",
+    "controller/limiter_and_wheel_speed_controller":
+        "`TwistLimiter::limit` + `WheelSpeedController::update` (base_controller.yaml limits)",
+    "frame/feedback_encode_decode": "`encodeFeedback` + `decodeFeedback` (one feedback frame)",
+    "frame/command_encode_decode": "`encodeCommand` + `decodeCommand` (one command frame)",
+}
+SUMMARY = {
+    "odometry/ddc": "ddc odometry update",
+    "odometry/package_covariance_off": "odometry update, covariance off",
+    "odometry/package_covariance_on": "odometry update, covariance on",
+    "odometry/package_covariance_on_with_queries": "odometry update + covariance queries",
+    "controller/limiter_and_wheel_speed_controller": "limiter + controller step",
+    "frame/feedback_encode_decode": "feedback frame encode + decode",
+    "frame/command_encode_decode": "command frame encode + decode",
+}
+ESTIMATORS = ["ros_controllers ddc", "this package", "Euler, 1-period difference"]
+TWIST_ESTIMATORS = ["ros_controllers ddc", "this package", "1-period difference"]
+
+
+def cpu_model():
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown CPU"
+
+
+def core_results(core):
+    """name -> {wall, cpu, cv, reps}: medians when repetitions were aggregated."""
+    runs, medians, cvs = {}, {}, {}
+    for b in core["benchmarks"]:
+        name = b.get("run_name", b["name"])
+        scale = {"ns": 1.0, "us": 1e3, "ms": 1e6, "s": 1e9}[b.get("time_unit", "ns")]
+        times = (b["real_time"] * scale, b["cpu_time"] * scale)
+        if b.get("run_type") == "aggregate":
+            if b.get("aggregate_name") == "median":
+                medians[name] = times + (b.get("repetitions", 0),)
+            elif b.get("aggregate_name") == "cv":
+                cvs[name] = b["real_time"]
+        else:
+            runs.setdefault(name, []).append(times)
+    out = {}
+    for name in list(dict.fromkeys(list(medians) + list(runs))):
+        if name in medians:
+            wall, cpu, reps = medians[name]
+        else:
+            ts = sorted(runs[name])
+            wall, cpu, reps = ts[len(ts) // 2][0], ts[len(ts) // 2][1], len(ts)
+        out[name] = {"wall": wall, "cpu": cpu, "cv": cvs.get(name), "reps": reps}
+    return out
+
+
+def fmt(x, digits=3):
+    return "%.*g" % (digits, x)
+
+
+class Report:
+    def __init__(self, args, core):
+        ctx = core["context"]
+        self.caption = (
+            "*Machine: %s (%s logical CPUs, %s MHz), kernel %s, load average at the start %s, "
+            "pinned: `%s`. Build: %s; Google Benchmark library built as %s. Date: %s. "
+            "Command: `%s`.*"
+            % (cpu_model(), ctx.get("num_cpus", "?"), ctx.get("mhz_per_cpu", "?"),
+               platform.release(), ", ".join("%.2f" % x for x in ctx.get("load_avg", [])) or "?",
+               args.cpu, ctx.get("build", "?").strip(),
+               ctx.get("library_build_type", "?"), ctx.get("date", "?"), args.command))
+        self.anchor = ctx.get("anchor", "anchor unavailable")
+        self.have_anchor = self.anchor != "anchor unavailable"
+        self.lines = []
+
+    def add(self, *lines):
+        self.lines.extend(lines)
+
+    def table(self, header, rows):
+        self.add("| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |")
+        for r in rows:
+            self.add("| " + " | ".join(str(c) for c in r) + " |")
+        self.add("", self.caption, "")
+
+
+def core_section(rep, res):
+    rep.add("## Core costs, side by side with the anchor", "",
+            "ns per call, median of the repetitions (wall time; CPU time next to it — where the two "
+            "differ the machine was busy). The odometry input is one 20 m mixed path (circle, square "
+            "with turns on the spot, figure eight; 2 500 samples) at 100 Hz from the simulator's "
+            "quantised 40960-count encoders, replayed in a loop.", "")
+    ddc = res.get("odometry/ddc")
+    rows = []
+    for name, r in res.items():
+        ratio = ("%.2f× faster" % (ddc["wall"] / r["wall"]) if ddc and name != "odometry/ddc"
+                 and name.startswith("odometry/") else ("—" if ddc else "anchor unavailable"))
+        target = TARGETS.get(name)
+        verdict = ""
+        if target is not None:
+            verdict = ("≤ %g ns: met" % target if r["wall"] <= target else
+                       "≤ %g ns: missed by %s ns" % (target, fmt(r["wall"] - target)))
+            if name == "odometry/package_covariance_on":
+                if ddc:
+                    speedup = ddc["wall"] / r["wall"]
+                    verdict += "; ≥ %.1f× ddc: %s" % (
+                        ODOMETRY_SPEEDUP_TARGET, "met" if speedup >= ODOMETRY_SPEEDUP_TARGET
+                        else "missed (%.2f×)" % speedup)
+                else:
+                    verdict += "; ≥ %.1f× ddc: anchor unavailable" % ODOMETRY_SPEEDUP_TARGET
+        cv = "%.1f %%" % (100 * r["cv"]) if r["cv"] is not None else "—"
+        rows.append([LABELS.get(name, name), fmt(r["wall"]), fmt(r["cpu"]), cv, r["reps"], ratio,
+                     verdict])
+    if not ddc:
+        rows.insert(0, [LABELS["odometry/ddc"], "anchor unavailable", "anchor unavailable", "—", 0,
+                        "—", ""])
+    rep.table(["", "median ns (wall)", "median ns (CPU)", "CV", "repetitions",
+               "vs ddc (same run)", "target (issue #11)"], rows)
+    rep.add("Anchor: %s, `diff_drive_controller/src/odometry.cpp` and `include/diff_drive_controller/"
+            "odometry.h` compiled unmodified into the same binary (`bench/core_benchmark.cpp`)."
+            % (rep.anchor if rep.have_anchor else "**anchor unavailable** (no `ANCHOR_SRC`, no "
+               "network to clone it)"), "",
+            "Where the cost goes: this package's update has no libm call and no division per "
+            "period (Taylor series of sinc, sin, cos of Δθ/2; the heading's cos/sin carried by angle "
+            "addition), compensated sums for x, y, θ and a windowed twist; the covariance adds the "
+            "closed-form F·P·Fᵀ and J·M·Jᵀ updates of six entries. ddc calls sincos once or twice "
+            "per update, through a `boost::function`, and updates two boost rolling means. "
+            "Absolute targets were set on a faster CPU than some that run this script; the ratio "
+            "to the anchor in the same run is the portable number.", "")
+
+
+def accuracy_section(rep, acc):
+    rows = acc["rows"]
+    names = [e for e in ESTIMATORS if any(r["estimator"] == e for r in rows)]
+    rep.add("## Accuracy, side by side", "",
+            "Identical wheel streams to every estimator: %g m paths at %g m/s (circle; square with "
+            "quarter turns on the spot at π/4 rad/s; figure eight of two opposite circles) at 20, 50 "
+            "and 100 Hz with exact sample stamps. *On a sample*: every speed change falls on a "
+            "sample; *mid-period*: the path starts half a period after a sample, so every change "
+            "falls in the middle of a period (no integrator is exact across such a step). Error: "
+            "distance between the estimated and the closed-form position (long double), the largest "
+            "over all samples and the one at the end. `bench/odometry_accuracy.cpp`."
+            % (acc["length_m"], acc["speed_mps"]), "")
+    if "ros_controllers ddc" not in names:
+        names.insert(0, "ros_controllers ddc")
+    for encoders, unit in (("exact", "m"), ("quantised", "%")):
+        if encoders == "exact":
+            rep.add("### Exact wheel angles: position error [m], max along the path / at the end", "")
+        else:
+            rep.add("### Simulator's %d-count encoders (quantised): position error in %% of the "
+                    "distance, max / at the end" % acc["counts_per_rev"], "")
+        table = []
+        keys = []
+        for r in rows:
+            if r["encoders"] != encoders:
+                continue
+            key = (r["path"], r["rate_hz"], r["changes"])
+            if key not in keys:
+                keys.append(key)
+        for key in keys:
+            cells = list(key[:1]) + ["%g Hz" % key[1], key[2]]
+            for e in names:
+                hit = [r for r in rows if (r["path"], r["rate_hz"], r["changes"]) == key
+                       and r["estimator"] == e and r["encoders"] == encoders]
+                if not hit:
+                    cells.append("anchor unavailable")
+                    continue
+                mx, fin = hit[0]["max_position_m"], hit[0]["final_position_m"]
+                if unit == "%":
+                    mx, fin = 100 * mx / acc["length_m"], 100 * fin / acc["length_m"]
+                cells.append("%.2e / %.2e" % (mx, fin))
+            table.append(cells)
+        rep.table(["path", "rate", "speed changes"] + names, table)
+
+
+def twist_section(rep, tw, out_dir):
+    rows = tw["rows"]
+    names = [e for e in TWIST_ESTIMATORS if any(r["estimator"] == e for r in rows)]
+    rep.add("## Twist lag and noise, side by side", "",
+            "ddc's rolling mean over 10 samples (its default `velocity_rolling_window_size`) against "
+            "this package's 0.05 s window (the odometry node's `velocity_window`), and a one-period "
+            "difference for reference. *Step*: v 0 → %g m/s and ω 0 → %g rad/s on a sample; lag = "
+            "periods until v and ω stay within %g %% of the step. *Ramp*: %g m/s², %g rad/s² from "
+            "rest, exact encoders; lag = mean of (true − reported)/(slope·period) over the ramp's "
+            "second half. *Noise*: constant v = %g m/s, ω = %g rad/s with the simulator's %d-count "
+            "encoders, RMS of reported − true after the first second. `bench/twist_lag.cpp`."
+            % (tw["step"]["v"], tw["step"]["omega"], 100 * tw["step"]["settled_fraction"],
+               tw["ramp"]["a"], tw["ramp"]["alpha"], tw["step"]["v"], tw["step"]["omega"],
+               tw["counts_per_rev"]), "")
+    table = []
+    for rate in sorted({r["rate_hz"] for r in rows}):
+        for e in (["ros_controllers ddc"] if "ros_controllers ddc" not in names else []) + names:
+            hit = [r for r in rows if r["rate_hz"] == rate and r["estimator"] == e]
+            if not hit:
+                table.append(["%g Hz" % rate, e] + ["anchor unavailable"] * 5)
+                continue
+            r = hit[0]
+            table.append(["%g Hz" % rate, e, "%g" % r["step_lag_periods"],
+                          "%.2f" % r["ramp_lag_periods_v"], "%.2f" % r["ramp_lag_periods_omega"],
+                          "%.3g" % (1e3 * r["rms_v_mps"]), "%.3g" % (1e3 * r["rms_omega_radps"])])
+    rep.table(["rate", "estimator", "step: periods to settle", "ramp lag v [periods]",
+               "ramp lag ω [periods]", "RMS v noise [mm/s]", "RMS ω noise [mrad/s]"], table)
+    plot = plot_step(tw, out_dir)
+    if plot:
+        rep.add("![Twist step response](%s)" % plot, "",
+                "*The linear speed each estimator reports around the step (periods after it), "
+                "exact encoders.* " + rep.caption, "")
+
+
+def plot_step(tw, out_dir):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    rates = sorted({r["rate_hz"] for r in tw["rows"]})
+    fig, axes = plt.subplots(1, len(rates), figsize=(4 * len(rates), 3.2), sharey=True)
+    for ax, rate in zip(axes, rates):
+        k_step = int(round(tw["step"]["at_s"] * rate))
+        ks = range(-3, 16)
+        ax.step(list(ks), [tw["step"]["v"] if k >= 0 else 0.0 for k in ks], where="post",
+                color="k", lw=1, label="true")
+        for r in tw["rows"]:
+            if r["rate_hz"] != rate:
+                continue
+            v = r["step_v"]
+            ax.step(list(ks), [v[k_step + k] for k in ks], where="post", label=r["estimator"])
+        ax.set_title("%g Hz" % rate)
+        ax.set_xlabel("periods after the step")
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("v [m/s]")
+    axes[-1].legend(loc="lower right", fontsize=8)
+    fig.tight_layout()
+    os.makedirs(os.path.join(out_dir, "bench"), exist_ok=True)
+    fig.savefig(os.path.join(out_dir, "bench", "twist_step.png"), dpi=90)
+    plt.close(fig)
+    return "bench/twist_step.png"
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--core", required=True)
+    ap.add_argument("--accuracy", required=True)
+    ap.add_argument("--twist", required=True)
+    ap.add_argument("--out", required=True, help="directory for BENCHMARKS.md and bench/*.png")
+    ap.add_argument("--command", required=True, help="the command that made the run")
+    ap.add_argument("--cpu", required=True, help="how the run was pinned")
+    args = ap.parse_args()
+    with open(args.core) as f:
+        core = json.load(f)
+    with open(args.accuracy) as f:
+        acc = json.load(f)
+    with open(args.twist) as f:
+        tw = json.load(f)
+    os.makedirs(args.out, exist_ok=True)
+    rep = Report(args, core)
+    res = core_results(core)
+    rep.add("# Benchmarks", "",
+            "Written by `scripts/bench` (bench/make_report.py) from one run; do not edit by hand. "
+            "Anchor: %s." % rep.anchor, "")
+    core_section(rep, res)
+    accuracy_section(rep, acc)
+    twist_section(rep, tw, args.out)
+    for title in ("1 kHz in the vcan guest", "Latency next to its floor",
+                  "Tracking: feed-forward vs PI"):
+        rep.add("## " + title, "", "Not measured by this run yet.", "")
+    with open(os.path.join(args.out, "BENCHMARKS.md"), "w") as f:
+        f.write("\n".join(rep.lines).rstrip("\n") + "\n")
+    ddc = res.get("odometry/ddc")
+    for name, r in res.items():
+        extra = (" (%.2fx faster than ddc)" % (ddc["wall"] / r["wall"])
+                 if ddc and name.startswith("odometry/package") else "")
+        print("%-40s %8.1f ns%s" % (SUMMARY.get(name, name), r["wall"], extra))
+    print("bench: wrote %s" % os.path.join(args.out, "BENCHMARKS.md"))
+
+
+if __name__ == "__main__":
+    main()
