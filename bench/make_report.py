@@ -87,7 +87,7 @@ class Report:
         ctx = core["context"]
         self.caption = (
             "*Machine: %s (%s logical CPUs, %s MHz), kernel %s, load average at the start %s, "
-            "pinned: `%s`. Build: %s; Google Benchmark library built as %s. Date: %s. "
+            "pinned: %s. Build: %s; Google Benchmark library built as %s. Date: %s. "
             "Command: `%s`.*"
             % (cpu_model(), ctx.get("num_cpus", "?"), ctx.get("mhz_per_cpu", "?"),
                platform.release(), ", ".join("%.2f" % x for x in ctx.get("load_avg", [])) or "?",

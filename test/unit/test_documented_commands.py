@@ -634,7 +634,7 @@ CHECKS = [
     (r"^(roslaunch diff_drive_can )?base\.launch (\.\.\. )?identified:=", "launch_arguments"),
     (r"^(rosrun diff_drive_can )?identify --", "identify"),
     (r"^_build/ws/devel/lib/diff_drive_can/identification_benchmark$", "identification_benchmark"),
-    (r"^scripts/bench$", "bench"),
+    (r"^(ANCHOR_SRC=\S+ )?scripts/bench( --no-setup| --quick| --out \S+)*$", "bench"),
     (r"^scripts/rviz_screenshot$", "rviz_screenshot"),
     (r"^(/usr/bin/python3 )?scripts/decode_candump\.py\b", "decode_candump"),
     (r"^candump -L\b", "decode_candump"),
