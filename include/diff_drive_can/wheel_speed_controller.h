@@ -60,10 +60,13 @@ class WheelSpeedController {
   WheelSpeedControllerOutput update(const Eigen::Vector2d& V_ref, const Eigen::Vector2d& V_dot_ref,
                                     const Eigen::Vector2d& W_meas, double dt);
 
-  /// W_ref = ᵂT_V·V_ref [rad/s].
-  Eigen::Vector2d wheelReference(const Eigen::Vector2d& V_ref) const;
+  /// W_ref = ᵂT_V·V_ref [rad/s]. (Defined here, as feedForward, so that update() inlines them.)
+  Eigen::Vector2d wheelReference(const Eigen::Vector2d& V_ref) const { return T_WV_ * V_ref; }
   /// E_ff = [(ᵂT_V)ᵀ·ρ·K_W]⁻¹·(M_V·V'_ref + B_V·V_ref) [V] (unsaturated).
-  Eigen::Vector2d feedForward(const Eigen::Vector2d& V_ref, const Eigen::Vector2d& V_dot_ref) const;
+  Eigen::Vector2d feedForward(const Eigen::Vector2d& V_ref,
+                              const Eigen::Vector2d& V_dot_ref) const {
+    return E_from_tau_ * (M_V_ * V_dot_ref + B_V_ * V_ref);  // τ_V = M_V·V' + B_V·V
+  }
 
   /// Replaces the feed-forward's M_V and B_V (those computed from robot_model) with identified
   /// ones (identification.h). @pre both symmetric positive definite (checked at start-up).

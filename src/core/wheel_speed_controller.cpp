@@ -45,15 +45,6 @@ WheelSpeedController::WheelSpeedController(const RobotParameters& robot,
       E_from_tau_(voltageToTauV(robot).inverse()),
       voltage_limit_(robot.supply_voltage) {}
 
-Eigen::Vector2d WheelSpeedController::wheelReference(const Eigen::Vector2d& V_ref) const {
-  return T_WV_ * V_ref;
-}
-
-Eigen::Vector2d WheelSpeedController::feedForward(const Eigen::Vector2d& V_ref,
-                                                  const Eigen::Vector2d& V_dot_ref) const {
-  return E_from_tau_ * (M_V_ * V_dot_ref + B_V_ * V_ref);  // τ_V = M_V·V' + B_V·V
-}
-
 void WheelSpeedController::setDynamics(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V) {
   M_V_ = M_V;
   B_V_ = B_V;
