@@ -6,6 +6,7 @@
 // (circle, square, figure eight) at 100 Hz from the simulator's quantised encoders.
 #include <benchmark/benchmark.h>
 
+#include <cstdio>
 #include <vector>
 
 #include "diff_drive_can/can_protocol.h"
@@ -20,6 +21,11 @@ using namespace diff_drive_can::bench;
 
 namespace {
 
+constexpr double kMixedLength = 20.0;  ///< [m], a third each: circle, square, figure eight
+constexpr double kMixedSpeed = 0.5;    ///< [m/s]
+constexpr double kMixedRate = 100.0;   ///< [Hz]
+constexpr double kTurnRate = 0.7853981633974483;  ///< π/4 [rad/s], the square's turns on the spot
+
 /// The mixed path's samples: absolute angles (for the anchor) and increments (for Odometry).
 struct MixedStream {
   std::vector<int64_t> stamp_ns;
@@ -31,12 +37,13 @@ struct MixedStream {
 const MixedStream& mixedStream() {
   static const MixedStream stream = [] {
     Path mixed{"mixed", {}};
-    for (const Path& p : {circlePath(20.0 / 3, 0.5), squarePath(20.0 / 3, 0.5, 0.7853981633974483),
-                          figureEightPath(20.0 / 3, 0.5)}) {
+    for (const Path& p : {circlePath(kMixedLength / 3, kMixedSpeed),
+                          squarePath(kMixedLength / 3, kMixedSpeed, kTurnRate),
+                          figureEightPath(kMixedLength / 3, kMixedSpeed)}) {
       mixed.segments.insert(mixed.segments.end(), p.segments.begin(), p.segments.end());
     }
     StreamOptions opt;
-    opt.rate_hz = 100.0;
+    opt.rate_hz = kMixedRate;
     opt.counts_per_rev = kSimulatorCountsPerWheelRev;
     opt.phase_counts = 0.37;
     MixedStream s;
@@ -65,7 +72,7 @@ void anchorOdometryUpdate(benchmark::State& state) {
   odom.init(times[0]);
   std::size_t k = 0;
   for (auto _ : state) {
-    if (k == s.size()) {  // once per lap (2 500 updates): start again
+    if (k == s.size()) {  // once per lap: start again
       k = 0;
       odom.init(times[0]);
     }
@@ -161,6 +168,13 @@ void commandFrameCodec(benchmark::State& state) {
 int main(int argc, char** argv) {
   benchmark::AddCustomContext("build", BENCH_BUILD);
   benchmark::AddCustomContext("anchor", anchorDescription());
+  char input[200];
+  std::snprintf(input, sizeof input,
+                "a %g m mixed path (a third each: circle, square with turns on the spot, figure "
+                "eight) at %g m/s, %zu samples at %g Hz from the simulator's %g-count encoders",
+                kMixedLength, kMixedSpeed, mixedStream().size(), kMixedRate,
+                kSimulatorCountsPerWheelRev);
+  benchmark::AddCustomContext("odometry_input", input);
 #ifdef BENCH_HAVE_ANCHOR
   benchmark::RegisterBenchmark("odometry/ddc", anchorOdometryUpdate);
 #endif

@@ -18,6 +18,7 @@ TARGETS = {  # benchmark name -> target [ns] (issue #11)
     "frame/command_encode_decode": 15.0,
 }
 ODOMETRY_SPEEDUP_TARGET = 2.8  # ddc / this package, covariance on
+BUSY_CV = 0.05  # a coefficient of variation above this across repetitions: a busy machine
 LABELS = {
     "odometry/ddc": "ros_controllers ddc `Odometry::update` (anchor, rolling window 10)",
     "odometry/package_covariance_off": "this package `Odometry::update`, covariance off",
@@ -68,7 +69,10 @@ def core_results(core):
         else:
             runs.setdefault(name, []).append(times)
     out = {}
-    for name in list(dict.fromkeys(list(medians) + list(runs))):
+    names = list(dict.fromkeys(list(medians) + list(runs)))
+    order = list(LABELS)
+    names.sort(key=lambda n: order.index(n) if n in order else len(order))
+    for name in names:
         if name in medians:
             wall, cpu, reps = medians[name]
         else:
@@ -94,6 +98,7 @@ class Report:
                args.cpu, ctx.get("build", "?").strip(),
                ctx.get("library_build_type", "?"), ctx.get("date", "?"), args.command))
         self.anchor = ctx.get("anchor", "anchor unavailable")
+        self.odometry_input = ctx.get("odometry_input", "?")
         self.have_anchor = self.anchor != "anchor unavailable"
         self.lines = []
 
@@ -110,14 +115,17 @@ class Report:
 def core_section(rep, res):
     rep.add("## Core costs, side by side with the anchor", "",
             "ns per call, median of the repetitions (wall time; CPU time next to it — where the two "
-            "differ the machine was busy). The odometry input is one 20 m mixed path (circle, square "
-            "with turns on the spot, figure eight; 2 500 samples) at 100 Hz from the simulator's "
-            "quantised 40960-count encoders, replayed in a loop.", "")
+            "differ the machine was busy). Odometry input: %s, replayed in a loop. "
+            "`bench/core_benchmark.cpp`." % rep.odometry_input, "")
     ddc = res.get("odometry/ddc")
     rows = []
     for name, r in res.items():
-        ratio = ("%.2f× faster" % (ddc["wall"] / r["wall"]) if ddc and name != "odometry/ddc"
-                 and name.startswith("odometry/") else ("—" if ddc else "anchor unavailable"))
+        if not name.startswith("odometry/package"):
+            ratio = "—"
+        elif ddc:
+            ratio = "%.2f× faster" % (ddc["wall"] / r["wall"])
+        else:
+            ratio = "anchor unavailable"
         target = TARGETS.get(name)
         verdict = ""
         if target is not None:
@@ -135,8 +143,15 @@ def core_section(rep, res):
         rows.append([LABELS.get(name, name), fmt(r["wall"]), fmt(r["cpu"]), cv, r["reps"], ratio,
                      verdict])
     if not ddc:
-        rows.insert(0, [LABELS["odometry/ddc"], "anchor unavailable", "anchor unavailable", "—", 0,
+        rows.insert(0, [LABELS["odometry/ddc"], "anchor unavailable", "anchor unavailable", "—", "—",
                         "—", ""])
+    cvs = [r["cv"] for r in res.values() if r["cv"] is not None]
+    busy = [r for r in res.values() if r["cpu"] > 0 and r["wall"] > 1.1 * r["cpu"]]
+    if (cvs and max(cvs) > BUSY_CV) or busy:
+        rep.add("**This run was on a busy machine** (largest CV %s, wall above CPU time for %d of "
+                "%d benchmarks): its numbers and ratios are not the code's; run `scripts/bench` "
+                "again on an idle machine." % ("%.0f %%" % (100 * max(cvs)) if cvs else "—",
+                                              len(busy), len(res)), "")
     rep.table(["", "median ns (wall)", "median ns (CPU)", "CV", "repetitions",
                "vs ddc (same run)", "target (issue #11)"], rows)
     rep.add("Anchor: %s, `diff_drive_controller/src/odometry.cpp` and `include/diff_drive_controller/"
@@ -221,6 +236,10 @@ def twist_section(rep, tw, out_dir):
             table.append(["%g Hz" % rate, e, "%g" % r["step_lag_periods"],
                           "%.2f" % r["ramp_lag_periods_v"], "%.2f" % r["ramp_lag_periods_omega"],
                           "%.3g" % (1e3 * r["rms_v_mps"]), "%.3g" % (1e3 * r["rms_omega_radps"])])
+    rep.add("ddc's window is a number of samples, so its length in seconds shrinks as the rate "
+            "grows; this package's is a time, so it holds more samples as the rate grows. A longer "
+            "window averages more quantisation noise and lags more; `velocity_window` sets the "
+            "trade.", "")
     rep.table(["rate", "estimator", "step: periods to settle", "ramp lag v [periods]",
                "ramp lag ω [periods]", "RMS v noise [mm/s]", "RMS ω noise [mrad/s]"], table)
     plot = plot_step(tw, out_dir)
