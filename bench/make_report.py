@@ -288,6 +288,7 @@ def main():
     ap.add_argument("--out", required=True, help="directory for BENCHMARKS.md and bench/*.png")
     ap.add_argument("--command", required=True, help="the command that made the run")
     ap.add_argument("--cpu", required=True, help="how the run was pinned")
+    ap.add_argument("--anchor-pin", required=True, help="the anchor's repository and pinned commit")
     args = ap.parse_args()
     with open(args.core) as f:
         core = json.load(f)
@@ -300,7 +301,7 @@ def main():
     res = core_results(core)
     rep.add("# Benchmarks", "",
             "Written by `scripts/bench` (bench/make_report.py) from one run; do not edit by hand. "
-            "Anchor: %s." % rep.anchor, "")
+            "Anchor: %s (pinned: %s)." % (rep.anchor, args.anchor_pin), "")
     core_section(rep, res)
     accuracy_section(rep, acc)
     twist_section(rep, tw, args.out)
