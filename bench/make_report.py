@@ -39,6 +39,10 @@ SUMMARY = {
     "frame/feedback_encode_decode": "feedback frame encode + decode",
     "frame/command_encode_decode": "command frame encode + decode",
 }
+STEP_STYLES = {  # overlapping curves stay visible
+    "this package": {"lw": 2.5, "ls": "--"},
+    "1-period difference": {"lw": 1.2, "ls": ":"},
+}
 ESTIMATORS = ["ros_controllers ddc", "this package", "Euler, 1-period difference"]
 TWIST_ESTIMATORS = ["ros_controllers ddc", "this package", "1-period difference"]
 
@@ -267,7 +271,9 @@ def plot_step(tw, out_dir):
             if r["rate_hz"] != rate:
                 continue
             v = r["step_v"]
-            ax.step(list(ks), [v[k_step + k] for k in ks], where="post", label=r["estimator"])
+            style = STEP_STYLES.get(r["estimator"], {})
+            ax.step(list(ks), [v[k_step + k] for k in ks], where="post", label=r["estimator"],
+                    **style)
         ax.set_title("%g Hz" % rate)
         ax.set_xlabel("periods after the step")
         ax.grid(alpha=0.3)
