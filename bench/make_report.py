@@ -163,8 +163,8 @@ def core_section(rep, res):
             % (rep.anchor if rep.have_anchor else "**anchor unavailable** (no `ANCHOR_SRC`, no "
                "network to clone it)"), "",
             "Where the cost goes: this package's update has no libm call and one division per "
-            "period (1/span of the twist window; Taylor series of sinc, sin, cos of Δθ/2; the heading's cos/sin carried by angle "
-            "addition), compensated sums for x, y, θ and a windowed twist; the covariance adds the "
+            "period (1/span of the twist window; Taylor series of sinc, sin, cos of Δθ/2; the "
+            "heading's cos/sin carried by angle addition), compensated sums for x, y, θ and a windowed twist; the covariance adds the "
             "closed-form F·P·Fᵀ and J·M·Jᵀ updates of six entries. ddc calls sincos once or twice "
             "per update, through a `boost::function`, and updates two boost rolling means. "
             "Absolute targets were set on a faster CPU than some that run this script; the ratio "
