@@ -132,7 +132,7 @@ if(CATKIN_ENABLE_TESTING)
       odometry_test parameter_check_test robot_constraints_test robot_parameters_test
       simulated_base_test simulated_motor_controller_test socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
-      wheel_speed_controller_test)
+      wheel_speed_controller_test wheel_state_conversion_test)
     catkin_add_gtest(${name} test/unit/${name}.cpp)
     target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_config
                           diff_drive_can_core gtest_main)
@@ -141,6 +141,9 @@ if(CATKIN_ENABLE_TESTING)
   # The URDF's inertials are read with urdfdom directly (the loader reads only the geometry).
   target_include_directories(urdf_inertials_test PRIVATE ${urdfdom_INCLUDE_DIRS})
   target_link_libraries(urdf_inertials_test ${urdfdom_LIBRARIES})
+  # The ROS glue's message building (no master): the library and the generated messages.
+  add_dependencies(wheel_state_conversion_test ${PROJECT_NAME}_generate_messages_cpp)
+  target_link_libraries(wheel_state_conversion_test diff_drive_can_ros)
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
   foreach(name can_bus drive timeout_disabled two_robots)

@@ -7,6 +7,7 @@ float64 current         # armature current [A]
 uint8 status            # controller status bits (doc/can_protocol.md)
 uint8 counter           # feedback rolling counter
 bool online             # heartbeat and feedback fresh
-bool baseline           # first sample, or the first after the controller restarted (boot) or its
-                        # heartbeats lapsed (doc/can_protocol.md): odometry only sets its
-                        # baseline from it (no pose jump); late feedback alone is not one
+bool baseline           # a baseline sample came since the previous message: the first, or the
+                        # first after the controller restarted (boot) or its heartbeats lapsed
+                        # (doc/can_protocol.md); odometry only sets its baseline from it (no
+                        # pose jump); late feedback alone is not one

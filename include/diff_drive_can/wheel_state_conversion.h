@@ -16,12 +16,16 @@ struct TicksPerRadian {
   TicksPerRadian(const RobotParameters& p, double counts_per_rev);
 };
 
-/// Fills one WheelState from a driver channel; now_real_ns [ns, realtime] for `online`.
+/// Fills one WheelState from a driver channel; now_real_ns [ns, realtime] for `online`;
+/// `baseline` is the latest sample's flag.
 void toWheelStateMsg(const WheelChannelState& wheel, double ticks_per_rad, int64_t now_real_ns,
                      WheelState& msg);
 
 /// Tracks the sample sequences and says when a WheelStates message is due: when both wheels
-/// have a sample newer than the last message, or one has and the other is offline.
+/// have a sample newer than the last message, or one has and the other is offline. A wheel's
+/// `baseline` says that a baseline sample came since the last message, also when later
+/// samples followed it before update() (200 Hz feedback read by a 100 Hz loop), and only in
+/// the first message after it: an offline wheel's old baseline is not repeated.
 class WheelStatesAssembler {
  public:
   /// True when `out` was filled with a new message.
@@ -30,6 +34,8 @@ class WheelStatesAssembler {
 
  private:
   uint64_t right_sequence_ = 0, left_sequence_ = 0;
+  /// WheelChannelState::baselines at the last message.
+  uint64_t right_baselines_ = 0, left_baselines_ = 0;
 };
 
 }  // namespace diff_drive_can

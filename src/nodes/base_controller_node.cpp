@@ -145,7 +145,8 @@ struct FeedbackInput {
     if (!assembler.update(driver, tpr, now_real_ns, states)) return false;
     const WheelChannelState r = driver.right(), l = driver.left();
     const Eigen::Vector2d phi(r.position_ticks / tpr.right, l.position_ticks / tpr.left);
-    measured.addSample(phi, std::max(r.stamp_real_ns, l.stamp_real_ns), r.baseline || l.baseline);
+    measured.addSample(phi, std::max(r.stamp_real_ns, l.stamp_real_ns),
+                       states.right.baseline || states.left.baseline);
     return true;
   }
 };

@@ -40,6 +40,10 @@ bool WheelStatesAssembler::update(const MotorDriver& driver, const TicksPerRadia
   left_sequence_ = l.sequence;
   toWheelStateMsg(r, tpr.right, now_real_ns, out.right);
   toWheelStateMsg(l, tpr.left, now_real_ns, out.left);
+  out.right.baseline = r.baselines != right_baselines_;
+  out.left.baseline = l.baselines != left_baselines_;
+  right_baselines_ = r.baselines;
+  left_baselines_ = l.baselines;
   out.header.stamp = std::max(out.right.stamp, out.left.stamp);
   return true;
 }
