@@ -146,16 +146,18 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(wheel_state_conversion_test diff_drive_can_ros)
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
-  foreach(name can_bus drive timeout_disabled two_robots)
+  foreach(name can_bus drive node_config timeout_disabled two_robots)
     catkin_add_executable_with_gtest(${name}_node test/rostest/${name}_node.cpp EXCLUDE_FROM_ALL)
     add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp)
     target_link_libraries(${name}_node diff_drive_can_ros)
     add_dependencies(tests ${name}_node)
   endforeach()
+  # node_config reads the package URDF and a broken one from the source tree.
+  target_compile_definitions(node_config_node PRIVATE PACKAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   foreach(name
       can_bus candump_dbc drive_acceleration_limit drive_cmd_vel_timeout drive_constant_twist
       drive_nan_command drive_odometry_tf drive_reset_odometry drive_square drive_wheel_setpoints
-      startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
+      node_config startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
     add_rostest(test/rostest/${name}.test)
   endforeach()
 endif()
