@@ -132,7 +132,7 @@ if(CATKIN_ENABLE_TESTING)
       odometry_test parameter_check_test robot_constraints_test robot_parameters_test
       simulated_base_test simulated_motor_controller_test socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
-      wheel_speed_controller_test)
+      wheel_speed_controller_test wheel_state_conversion_test)
     catkin_add_gtest(${name} test/unit/${name}.cpp)
     target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_config
                           diff_drive_can_core gtest_main)
@@ -141,20 +141,26 @@ if(CATKIN_ENABLE_TESTING)
   # The URDF's inertials are read with urdfdom directly (the loader reads only the geometry).
   target_include_directories(urdf_inertials_test PRIVATE ${urdfdom_INCLUDE_DIRS})
   target_link_libraries(urdf_inertials_test ${urdfdom_LIBRARIES})
+  # The ROS glue's message building (no master): the library and the generated messages.
+  add_dependencies(wheel_state_conversion_test ${PROJECT_NAME}_generate_messages_cpp)
+  target_link_libraries(wheel_state_conversion_test diff_drive_can_ros)
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
-  foreach(name can_bus drive fault timeout_disabled two_robots)
+  foreach(name can_bus drive fault node_config timeout_disabled two_robots)
     catkin_add_executable_with_gtest(${name}_node test/rostest/${name}_node.cpp EXCLUDE_FROM_ALL)
     add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp)
     target_link_libraries(${name}_node diff_drive_can_ros)
     add_dependencies(tests ${name}_node)
   endforeach()
+  # node_config reads the package URDF and a broken one from the source tree.
+  target_compile_definitions(node_config_node PRIVATE PACKAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   foreach(name
       can_bus candump_dbc drive_acceleration_limit drive_cmd_vel_timeout drive_constant_twist
       drive_nan_command drive_odometry_tf drive_reset_odometry drive_square drive_wheel_setpoints
       fault_bus_off fault_controller_restart fault_foreign_commands fault_forged_tick_jump
       fault_interface_down fault_malformed_feedback fault_random_frames fault_replayed_feedback
-      fault_silent_controller startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
+      fault_silent_controller node_config startup_bad_urdf startup_negative_radius
+      timeout_disabled two_robots)
     add_rostest(test/rostest/${name}.test)
   endforeach()
 endif()
