@@ -2,7 +2,8 @@
 //   cmd_vel (target twist, its age) → timeout and NaN check → V_target
 //   controllers online? ── no → the loss reaction (on_controller_loss): 0 V, Enable = 0 and
 //                                Brake = 1 (brake, the default) or Brake = 0 (coast) to both
-//                                controllers; limiter and integrators back to rest
+//                                controllers; integrators to 0; back online, the limiter
+//                                restarts from the measured motion (bumpless)
 //                     └── yes → TwistLimiter → V_ref, V'_ref
 //                               → standstill? (V_target = V_ref = 0, |W_meas| < standstill_speed)
 //                                   yes → 0 V, integrators zeroed, Enable = 1

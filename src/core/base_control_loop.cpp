@@ -86,6 +86,13 @@ BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
     return out;
   }
 
+  if (out.events.came_online && status_.offline_events > 0) {
+    // Back after a loss (not the first start): bumpless, the reference restarts from the
+    // measured motion V = ᵛT_W·Ŵ_meas, not from rest. After a short loss the robot still
+    // rolls; a reference restarting at 0 would make the PI brake it at the supply voltage and
+    // then drive it up again.
+    limiter_.reset(bodyFromWheel(geometry_, out.W_meas));
+  }
   // Command writing: limited reference, then rest or the PI.
   out.V_ref = limiter_.limit(V_target, in.dt);
   out.enable = true;

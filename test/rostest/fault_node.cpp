@@ -19,6 +19,7 @@
 #include <poll.h>
 #include <ros/ros.h>
 #include <sys/socket.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -26,6 +27,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <random>
 #include <string>
@@ -105,6 +107,15 @@ class Bus {
     }
     return out;
   }
+  /// When this test read each frame with this id since the last clear().
+  std::vector<ros::WallTime> times(uint32_t id) {
+    std::lock_guard<std::mutex> l(mutex_);
+    std::vector<ros::WallTime> out;
+    for (const Seen& s : seen_) {
+      if (s.frame.can_id == id) out.push_back(s.t);
+    }
+    return out;
+  }
   void clear() {
     std::lock_guard<std::mutex> l(mutex_);
     seen_.clear();
@@ -154,29 +165,66 @@ bool shell(const std::string& command) {
   return rc == 0;
 }
 
-/// One controller falls silent on the bus: its feedback and heartbeat frames are dropped at
-/// vcan0's egress, while the controller itself keeps running (and hearing the commands).
-class SilentController {
- public:
-  explicit SilentController(uint8_t node) {
-    char match[96];
-    std::snprintf(match, sizeof match, "canid(sff 0x%X sff 0x%X)",
-                  protocol::frameId(protocol::FrameType::feedback, node),
-                  protocol::frameId(protocol::FrameType::heartbeat, node));
-    ok_ = shell(std::string("tc qdisc add dev ") + kIface + " clsact") &&
-          shell(std::string("tc filter add dev ") + kIface + " egress protocol all basic match '" +
-                match + "' action drop");
+/// A fault that `tool -batch` (tc, ip) switches on with `on` and off with `off`, timed on the
+/// bus: one batch process reads `on`, then waits for a line on a FIFO before it reads `off`.
+/// The fault counts from the last frame with `watch_id` (read by this test) before the frames
+/// stopped; `off` goes `seconds` after it. So the fault lasts `seconds`, not the seconds that
+/// starting a process takes in user-mode-linux. False when the frames never stop.
+bool timedFault(Bus& bus, const std::string& tool, const std::string& on, const std::string& off,
+                uint32_t watch_id, double seconds, double& measured) {
+  const std::string fifo = "/tmp/fault_node_go." + std::to_string(::getpid());
+  ::unlink(fifo.c_str());
+  if (::mkfifo(fifo.c_str(), 0600) != 0) return false;
+  bus.clear();
+  std::atomic<bool> ok{false};
+  std::thread batch([&] {
+    ok = shell("bash -c \"(" + on + "; read -r go < " + fifo + "; " + off + ") | " + tool +
+               " -batch -\"");
+  });
+  // The frames stopped: none with watch_id for 50 ms (5 periods at 100 Hz).
+  ros::WallTime last;
+  const bool stopped = waitFor(
+      [&] {
+        const auto t = bus.times(watch_id);
+        if (t.empty()) return false;
+        last = t.back();
+        return (ros::WallTime::now() - last).toSec() > 0.05;
+      },
+      kUmlTimeout);
+  if (stopped) {
+    const double left = seconds - (ros::WallTime::now() - last).toSec();
+    if (left > 0) ros::WallDuration(left).sleep();
   }
-  ~SilentController() { end(); }
-  bool ok() const { return ok_; }
-  void end() {
-    if (ok_) shell(std::string("tc qdisc del dev ") + kIface + " clsact");
-    ok_ = false;
-  }
+  { std::ofstream(fifo) << "go\n"; }  // opening for writing waits for the reader
+  batch.join();
+  ::unlink(fifo.c_str());
+  const auto t = bus.times(watch_id);
+  measured = 0.0;
+  for (size_t i = 1; i < t.size(); ++i) measured = std::max(measured, (t[i] - t[i - 1]).toSec());
+  return stopped && ok;
+}
 
- private:
-  bool ok_ = false;
-};
+/// One controller falls silent on the bus for `seconds`: its feedback and heartbeat frames are
+/// dropped at vcan0's egress (clsact, basic match canid, action drop), while the controller
+/// itself keeps running and hearing the commands. `measured`: the silence seen on the bus.
+bool silenceController(Bus& bus, uint8_t node, double seconds, double& measured) {
+  char on[256], off[64];
+  std::snprintf(on, sizeof on,
+                "echo 'qdisc add dev %s clsact'; echo 'filter add dev %s egress protocol all basic "
+                "match \\\"canid(sff 0x%X sff 0x%X)\\\" action drop'",
+                kIface, kIface, protocol::frameId(protocol::FrameType::feedback, node),
+                protocol::frameId(protocol::FrameType::heartbeat, node));
+  std::snprintf(off, sizeof off, "echo 'qdisc del dev %s clsact'", kIface);
+  return timedFault(bus, "tc", on, off, protocol::frameId(protocol::FrameType::feedback, node),
+                    seconds, measured);
+}
+
+/// vcan0 down for `seconds`, then up; `measured`: the gap in the right controller's feedback.
+bool interfaceDown(Bus& bus, double seconds, double& measured) {
+  return timedFault(bus, "ip", std::string("echo 'link set ") + kIface + " down'",
+                    std::string("echo 'link set ") + kIface + " up'",
+                    protocol::frameId(protocol::FrameType::feedback, kRight), seconds, measured);
+}
 
 /// The level and message of a /diagnostics status whose name ends with `name`.
 struct DiagnosticsWatch {
@@ -400,11 +448,12 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   driveToSpeed();
   bus_.clear();
   diagnostics_.clear();
-  {
-    SilentController silent(kLeft);
-    ASSERT_TRUE(silent.ok()) << "cannot install the tc drop filter on " << kIface;
-    ros::WallDuration(0.6).sleep();  // the fault's duration (the stimulus, not a wait)
-  }
+  double silence = 0;
+  ASSERT_TRUE(silenceController(bus_, kLeft, 0.6, silence))
+      << "cannot drop the left controller's frames";
+  std::fprintf(stderr, "fault_node: the left controller was silent for %.3f s\n", silence);
+  EXPECT_GT(silence, 0.55);  // the fault is the one the test claims
+  EXPECT_LT(silence, 0.8);
   // While the left one was silent the base sent Brake = 1 to both.
   const auto right = commandsTo(kRight), left = commandsTo(kLeft);
   const auto braked = [](const std::vector<protocol::VoltageCommand>& cs) {
@@ -435,9 +484,11 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
 TEST_F(FaultTest, InterfaceDownForTwoSecondsLosesNoMotion) {
   driveToSpeed();
   diagnostics_.clear();
-  ASSERT_TRUE(shell(std::string("ip link set ") + kIface + " down"));
-  ros::WallDuration(2.0).sleep();  // the outage
-  ASSERT_TRUE(shell(std::string("ip link set ") + kIface + " up"));
+  double outage = 0;
+  ASSERT_TRUE(interfaceDown(bus_, 2.0, outage));
+  std::fprintf(stderr, "fault_node: no feedback on the bus for %.3f s\n", outage);
+  EXPECT_GT(outage, 1.95);
+  EXPECT_LT(outage, 2.3);
   EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("CAN link", 2); }, kUmlTimeout))
       << "no ERROR of the CAN link in /diagnostics";
   EXPECT_TRUE(
@@ -634,8 +685,10 @@ TEST_F(FaultTest, MalformedFeedbackIsCountedInDiagnostics) {
 TEST_F(FaultTest, ControllerRestartIsABaselineWithoutAJump) {
   driveToSpeed();
   diagnostics_.clear();
-  const ros::Time killed = ros::Time::now();
   ASSERT_TRUE(shell("pkill -9 -x motor_sim"));
+  // After pkill returns, not before: in user-mode-linux it takes seconds to scan /proc, and
+  // the controllers keep sending until the signal lands.
+  const ros::Time killed = ros::Time::now();
   EXPECT_TRUE(waitFor([&] { return !state_.get().enable; }, kUmlTimeout))
       << "the base does not notice the dead controllers";
   const ros::Time restarted = ros::Time::now();  // not before: the base saw it dead

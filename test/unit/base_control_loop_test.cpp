@@ -259,17 +259,20 @@ TEST(BaseControlLoop, LostControllerCoastsWhenConfiguredThenRestartsFromRest) {
   EXPECT_EQ(loop.step(in).state, BaseControlState::offline);
   EXPECT_EQ(loop.status().offline_events, 1u);
   EXPECT_EQ(loop.status().offline_steps, 3u);
-  // Both back: the limiter restarts from rest (V_ref = a·dt = 0.008, not 0.088) and the
-  // integrators from 0: with W_meas = W_ref the error is 0, so ∫ stays exactly 0.
+  // Both back: the limiter restarts from the measured motion (bumpless), here a robot that
+  // rolled out to v = r·ω = 0.05·0.16 = 0.008 m/s: V_ref = 0.008 + a·dt = 0.016 (not 0.088, the
+  // reference before the loss, nor 0.008 from rest), and the integrators from 0:
+  // W_ref = ᵂT_V·[0.016 0]ᵀ = 0.016/0.05 = 0.32 rad/s against W_meas = 0.16 (no lag given):
+  // e = 0.16 rad/s, integrated once: k_i·e·dt = 5·0.16·0.01 = 0.008 V.
   in = command(0.3, 0.0);
   in.W_meas = Eigen::Vector2d(0.16, 0.16);  // ᵂT_V·[0.008 0]ᵀ
   out = loop.step(in);
   EXPECT_TRUE(out.events.came_online);
   EXPECT_EQ(out.state, BaseControlState::driving);
   EXPECT_TRUE(out.enable);
-  EXPECT_NEAR(out.V_ref(0), kAccel * kDt, kMachineTol);
-  EXPECT_NEAR(out.controller.integrator(0), 0.0, kMachineTol);
-  EXPECT_NEAR(out.controller.integrator(1), 0.0, kMachineTol);
+  EXPECT_NEAR(out.V_ref(0), 0.008 + kAccel * kDt, kMachineTol);
+  EXPECT_NEAR(out.controller.integrator(0), 0.008, kMachineTol);
+  EXPECT_NEAR(out.controller.integrator(1), 0.008, kMachineTol);
 }
 
 TEST(BaseControlLoop, OfflineFromTheStartHasNoTransition) {
