@@ -165,34 +165,28 @@ bool shell(const std::string& command) {
   return rc == 0;
 }
 
-/// A fault that `tool -batch` (tc, ip) switches on with `on` and off with `off`, timed on the
-/// bus: one batch process reads `on`, then waits for a line on a FIFO before it reads `off`.
-/// The fault counts from the last frame with `watch_id` (read by this test) before the frames
-/// stopped; `off` goes `seconds` after it. So the fault lasts `seconds`, not the seconds that
-/// starting a process takes in user-mode-linux. False when the frames never stop.
-bool timedFault(Bus& bus, const std::string& tool, const std::string& on, const std::string& off,
-                uint32_t watch_id, double seconds, double& measured) {
+/// A fault switched on by the `on` commands (run one after the other, each to its end) and off
+/// by the `tool -batch` line `off`, timed on the bus. The batch process is started first and
+/// waits for a line on a FIFO before it reads `off`, so switching off costs no process start
+/// (seconds in user-mode-linux). The fault counts from the last frame with `watch_id` that this
+/// test read before the frames stopped; `off` goes `seconds` after it. `measured`: the longest
+/// gap between frames with `watch_id`, which the caller checks against `seconds`.
+bool timedFault(Bus& bus, const std::string& tool, const std::vector<std::string>& on,
+                const std::string& off, uint32_t watch_id, double seconds, double& measured) {
   const std::string fifo = "/tmp/fault_node_go." + std::to_string(::getpid());
   ::unlink(fifo.c_str());
   if (::mkfifo(fifo.c_str(), 0600) != 0) return false;
-  bus.clear();
-  std::atomic<bool> ok{false};
+  std::atomic<bool> off_ok{false};
   std::thread batch([&] {
-    ok = shell("bash -c \"(" + on + "; read -r go < " + fifo + "; " + off + ") | " + tool +
-               " -batch -\"");
+    off_ok = shell("bash -c \"(read -r go < " + fifo + "; echo '" + off + "') | " + tool +
+                   " -batch -\"");
   });
-  // The frames stopped: none with watch_id for 50 ms (5 periods at 100 Hz).
-  ros::WallTime last;
-  const bool stopped = waitFor(
-      [&] {
-        const auto t = bus.times(watch_id);
-        if (t.empty()) return false;
-        last = t.back();
-        return (ros::WallTime::now() - last).toSec() > 0.05;
-      },
-      kUmlTimeout);
-  if (stopped) {
-    const double left = seconds - (ros::WallTime::now() - last).toSec();
+  bus.clear();
+  bool on_ok = true;
+  for (const std::string& command : on) on_ok = on_ok && shell(command);
+  const auto before = bus.times(watch_id);
+  if (on_ok && !before.empty()) {
+    const double left = seconds - (ros::WallTime::now() - before.back()).toSec();
     if (left > 0) ros::WallDuration(left).sleep();
   }
   { std::ofstream(fifo) << "go\n"; }  // opening for writing waits for the reader
@@ -201,28 +195,28 @@ bool timedFault(Bus& bus, const std::string& tool, const std::string& on, const 
   const auto t = bus.times(watch_id);
   measured = 0.0;
   for (size_t i = 1; i < t.size(); ++i) measured = std::max(measured, (t[i] - t[i - 1]).toSec());
-  return stopped && ok;
+  return on_ok && off_ok && !before.empty();
 }
 
 /// One controller falls silent on the bus for `seconds`: its feedback and heartbeat frames are
 /// dropped at vcan0's egress (clsact, basic match canid, action drop), while the controller
 /// itself keeps running and hearing the commands. `measured`: the silence seen on the bus.
 bool silenceController(Bus& bus, uint8_t node, double seconds, double& measured) {
-  char on[256], off[64];
-  std::snprintf(on, sizeof on,
-                "echo 'qdisc add dev %s clsact'; echo 'filter add dev %s egress protocol all basic "
-                "match \\\"canid(sff 0x%X sff 0x%X)\\\" action drop'",
-                kIface, kIface, protocol::frameId(protocol::FrameType::feedback, node),
+  char filter[192];
+  std::snprintf(filter, sizeof filter,
+                "tc filter add dev %s egress protocol all basic match 'canid(sff 0x%X sff 0x%X)' "
+                "action drop",
+                kIface, protocol::frameId(protocol::FrameType::feedback, node),
                 protocol::frameId(protocol::FrameType::heartbeat, node));
-  std::snprintf(off, sizeof off, "echo 'qdisc del dev %s clsact'", kIface);
-  return timedFault(bus, "tc", on, off, protocol::frameId(protocol::FrameType::feedback, node),
-                    seconds, measured);
+  return timedFault(bus, "tc", {std::string("tc qdisc add dev ") + kIface + " clsact", filter},
+                    std::string("qdisc del dev ") + kIface + " clsact",
+                    protocol::frameId(protocol::FrameType::feedback, node), seconds, measured);
 }
 
 /// vcan0 down for `seconds`, then up; `measured`: the gap in the right controller's feedback.
 bool interfaceDown(Bus& bus, double seconds, double& measured) {
-  return timedFault(bus, "ip", std::string("echo 'link set ") + kIface + " down'",
-                    std::string("echo 'link set ") + kIface + " up'",
+  return timedFault(bus, "ip", {std::string("ip link set ") + kIface + " down"},
+                    std::string("link set ") + kIface + " up",
                     protocol::frameId(protocol::FrameType::feedback, kRight), seconds, measured);
 }
 

@@ -478,6 +478,13 @@ def check_fuzz():
     assert rc == 0 and "Usage: scripts/fuzz [RUNS]" in out, out
 
 
+def check_sanitize():
+    """scripts/sanitize: its usage (the sanitizer build takes about 10 minutes on 2 cores; its
+    result is in doc/faults.md and the closing note)."""
+    rc, out = run("scripts/sanitize --help")
+    assert rc == 0 and "Usage: scripts/sanitize" in out, out
+
+
 def check_run_identification():
     """scripts/run_identification: its usage (the run itself starts scripts/setup and its own
     vcan guest: on the host, like run_demo's; the identification it drives is checked by
@@ -629,6 +636,7 @@ CHECKS = [
     (r"^scripts/with-vcan\b", "with_vcan"),
     (r"^scripts/fetch-uml-fallback$", "fetch_uml_fallback"),
     (r"^scripts/fuzz\b", "fuzz"),
+    (r"^scripts/sanitize\b", "sanitize"),
     (r"^(bash )?scripts/run_identification$", "run_identification"),
     (r"^(roslaunch diff_drive_can )?identify\.launch\b", "launch_arguments"),
     (r"^(roslaunch diff_drive_can )?base\.launch (\.\.\. )?identified:=", "launch_arguments"),
@@ -668,7 +676,7 @@ CHECK_FUNCTIONS = {
     "model_demo": check_model_demo, "base_launch_can0": check_base_launch_can0,
     "two_robots": check_two_robots, "sim_launch": check_sim_launch,
     "display_launch": check_display_launch, "ubuntu_only": check_ubuntu_only,
-    "fetch_uml_fallback": check_fetch_uml_fallback, "fuzz": check_fuzz,
+    "fetch_uml_fallback": check_fetch_uml_fallback, "fuzz": check_fuzz, "sanitize": check_sanitize,
     "run_identification": check_run_identification, "launch_arguments": check_launch_arguments,
     "identify": check_identify, "identification_benchmark": check_identification_benchmark,
 }
