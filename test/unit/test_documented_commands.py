@@ -624,6 +624,15 @@ def check_ubuntu_only(document, line):
     assert "Ubuntu" in paragraph and "Noetic" in paragraph, (document, line)
 
 
+def check_install_space():
+    """catkin_make install: test_install_space.py installs the same build (catkin_make install
+    is its `make install`, cmake --install here, into a temporary DESTDIR) and runs the nodes
+    from that install space alone."""
+    rc, out = run("/usr/bin/python3 -m pytest -q -p no:cacheprovider test/unit/test_install_space.py",
+                  timeout=COMMAND_S)
+    assert rc == 0 and " passed" in out, out
+
+
 # (regex on the simple command, check) — first match wins.
 CHECKS = [
     (r"^bash scripts/run_demo\b", "run_demo"),
@@ -665,10 +674,11 @@ CHECKS = [
     (r"^rosrun diff_drive_can teleop_keyboard\.py$", "sim_launch"),
     (r"^roslaunch diff_drive_can display\.launch$", "display_launch"),
     (r"^rosdep install\b", "ubuntu_only"),
+    (r"^catkin_make install$", "install_space"),
 ]
 
 CHECK_FUNCTIONS = {
-    "run_demo": check_run_demo, "run_tests": check_run_tests, "setup": check_setup,
+    "run_demo": check_run_demo, "install_space": check_install_space, "run_tests": check_run_tests, "setup": check_setup,
     "test_suite": check_test_suite, "with_vcan": check_with_vcan, "bench": check_bench,
     "rviz_screenshot": check_rviz_screenshot, "decode_candump": check_decode_candump,
     "ip_can_bitrate": check_ip_can_bitrate, "ip_link": check_ip_link,
