@@ -104,6 +104,13 @@ class BaseControlLoop {
   /// One control period. Never throws; a non-finite or stale command becomes a zero target.
   BaseControlOutput step(const BaseControlInput& in);
 
+  /// Takes a new parameter set between two periods (live reconfiguration): the limiter keeps
+  /// its state (V_ref, V'_ref) and moves from there within the new limits, the integrators
+  /// keep their voltage, the timeout and standstill checks use the new values from the next
+  /// step() on. Nothing is reset that the new set does not require (open_loop zeroes the
+  /// integrators). No allocation. @pre params.validate() is empty (the caller checks).
+  void setParameters(const BaseControlLoopParameters& params);
+
   /// Replaces the feed-forward's M_V, B_V (identified ones, doc/identification.md).
   void setDynamics(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V) {
     controller_.setDynamics(M_V, B_V);

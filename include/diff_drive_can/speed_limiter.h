@@ -64,6 +64,12 @@ class SpeedLimiter {
   /// Sets the state to (velocity, 0 acceleration), e.g. to the measured speed on start-up.
   void reset(double velocity = 0.0);
 
+  /// Takes new limits between two limit() calls and keeps the state (v, a): the next period
+  /// moves from the last output towards the new bounds within them (a velocity above a new
+  /// max_velocity ramps down at the acceleration limit), the output never jumps.
+  /// @pre params.validate() is empty.
+  void setParameters(const SpeedLimiterParameters& params) { params_ = params; }
+
   double velocity() const { return v_; }      ///< last limited velocity [u/s]
   double acceleration() const { return a_; }  ///< its derivative at the last sample [u/s²]
   LimiterStatus lastStatus() const { return status_; }
@@ -105,6 +111,10 @@ class TwistLimiter {
   Eigen::Vector2d limit(const Eigen::Vector2d& V_target, double dt);
 
   void reset(const Eigen::Vector2d& V = Eigen::Vector2d::Zero());
+
+  /// New limits of both axes between two limit() calls, the state kept (SpeedLimiter's).
+  void setParameters(const TwistLimiterParameters& params);
+  const TwistLimiterParameters& parameters() const { return params_; }
 
   Eigen::Vector2d velocity() const;      ///< V_ref [m/s, rad/s]
   Eigen::Vector2d acceleration() const;  ///< V'_ref [m/s², rad/s²]

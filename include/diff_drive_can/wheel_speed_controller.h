@@ -69,6 +69,12 @@ class WheelSpeedController {
   /// ones (identification.h). @pre both symmetric positive definite (checked at start-up).
   void setDynamics(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V);
 
+  /// New gains between two update() calls. The integrators hold k_i·∫e dt in volts, so a new
+  /// k_i changes the slope of the integral, not its value: the voltage does not jump; a new k_p
+  /// changes k_p·e at once. open_loop turned on zeroes the integrators (held at 0 while open).
+  /// @pre params.validate() is empty.
+  void setParameters(const WheelSpeedControllerParameters& params);
+
   /// Zeroes both integrators (e.g. when the motors were disabled or the robot e-stopped).
   void reset();
   const Eigen::Vector2d& integrator() const { return integrator_; }  ///< [V]

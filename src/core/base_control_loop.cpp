@@ -37,6 +37,12 @@ BaseControlLoop::BaseControlLoop(const RobotParameters& control_model,
       limiter_(params.limits),
       controller_(control_model, params.controller) {}
 
+void BaseControlLoop::setParameters(const BaseControlLoopParameters& params) {
+  params_ = params;
+  limiter_.setParameters(params.limits);
+  controller_.setParameters(params.controller);
+}
+
 BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
   BaseControlOutput out;
   ++status_.steps;

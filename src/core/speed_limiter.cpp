@@ -178,6 +178,12 @@ void TwistLimiter::reset(const Eigen::Vector2d& V) {
   status_ = LimiterStatus::kOk;
 }
 
+void TwistLimiter::setParameters(const TwistLimiterParameters& params) {
+  params_ = params;
+  linear_.setParameters(params.linear);
+  angular_.setParameters(params.angular);
+}
+
 Eigen::Vector2d TwistLimiter::velocity() const {
   return Eigen::Vector2d(linear_.velocity(), angular_.velocity());
 }

@@ -47,6 +47,11 @@ void WheelSpeedController::setDynamics(const Eigen::Matrix2d& M_V, const Eigen::
   B_V_ = B_V;
 }
 
+void WheelSpeedController::setParameters(const WheelSpeedControllerParameters& params) {
+  params_ = params;
+  if (params_.open_loop) integrator_.setZero();
+}
+
 void WheelSpeedController::reset() { integrator_.setZero(); }
 
 WheelSpeedControllerOutput WheelSpeedController::update(const Eigen::Vector2d& V_ref,

@@ -294,6 +294,66 @@ TEST(BaseControlLoop, MeasurementIsPredictedByTheReferenceAccelerationTimesItsLa
   EXPECT_NEAR(t.W_meas(1), -0.09, kMachineTol);
 }
 
+TEST(BaseControlLoop, LowerVelocityLimitBetweenPeriodsRampsDownFromTheReferenceWithoutAJump) {
+  // At V_ref = 0.5 m/s (0.5/0.008 = 62.5: the 63rd period lands on 0.5 exactly) the limit drops
+  // to 0.3 m/s between two periods. The limiter keeps its state: the next period is
+  // 0.5 − a·dt = 0.492 (not 0.3), then −0.008 per period: 0.3 after 0.2/0.008 = 25 periods.
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlOutput out;
+  for (int k = 0; k < 63; ++k) out = loop.step(command(0.5, 0.0));
+  ASSERT_EQ(out.V_ref(0), 0.5);
+  BaseControlLoopParameters p = parameters();
+  p.limits.linear.max_velocity = 0.3;
+  p.limits.linear.min_velocity = -0.3;
+  loop.setParameters(p);
+  EXPECT_EQ(loop.parameters().limits.linear.max_velocity, 0.3);
+  for (int k = 1; k <= 25; ++k) {
+    out = loop.step(command(0.5, 0.0));
+    EXPECT_NEAR(out.V_ref(0), 0.5 - k * kAccel * kDt, 1e-9) << k;
+  }
+  out = loop.step(command(0.5, 0.0));
+  EXPECT_NEAR(out.V_ref(0), 0.3, kMachineTol);
+  EXPECT_EQ(loop.status().steps, 63u + 26u);  // the counters are not reset either
+}
+
+TEST(BaseControlLoop, NewGainsBetweenPeriodsKeepTheIntegratorVoltage) {
+  // Rolling at 0.06 rad/s with a zero target (the standstill case's numbers): e = −0.06 rad/s,
+  // ∫ after one period = k_i·e·dt = −0.003 V. Then k_p 0.5 → 1, k_i 5 → 10: the integrator
+  // keeps its −0.003 V and adds 10·(−0.06)·0.01 = −0.006 V; E = 1·(−0.06) − 0.009 = −0.069 V.
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlInput in = command(0.0, 0.0);
+  in.W_meas = Eigen::Vector2d(0.06, 0.06);
+  BaseControlOutput out = loop.step(in);
+  ASSERT_NEAR(out.controller.integrator(0), -0.003, kMachineTol);
+  BaseControlLoopParameters p = parameters();
+  p.controller.kp = 1.0;
+  p.controller.ki = 10.0;
+  loop.setParameters(p);
+  out = loop.step(in);
+  EXPECT_NEAR(out.controller.integrator(0), -0.009, kMachineTol);
+  EXPECT_NEAR(out.E(0), -0.069, kMachineTol);
+  // open_loop on: integrators zeroed and held, E = E_ff = 0 (V_ref = V'_ref = 0).
+  p.controller.open_loop = true;
+  loop.setParameters(p);
+  out = loop.step(in);
+  EXPECT_TRUE(out.controller.integrator.isZero());
+  EXPECT_TRUE(out.E.isZero());
+}
+
+TEST(BaseControlLoop, ShorterTimeoutBetweenPeriodsAppliesToTheNextPeriod) {
+  // A command 0.3 s old is fresh under 0.5 s and timed out (once) under 0.2 s.
+  BaseControlLoop loop(robot(), parameters());
+  BaseControlOutput out = loop.step(command(0.3, 0.0, 0.3));
+  EXPECT_FALSE(out.timed_out);
+  BaseControlLoopParameters p = parameters();
+  p.cmd_vel_timeout = 0.2;
+  loop.setParameters(p);
+  out = loop.step(command(0.3, 0.0, 0.3));
+  EXPECT_TRUE(out.timed_out);
+  EXPECT_TRUE(out.events.timed_out);
+  EXPECT_EQ(loop.status().timeouts, 1u);
+}
+
 TEST(MeasuredWheelSpeeds, ConstantSpeedsAreExactAndLagHalfTheWindow) {
   // φ_D = 2·t, φ_E = −1·t rad at 100 Hz over a 0.02 s window: the window mean is exact for a
   // constant twist and spans 2 samples of 0.01 s, so lag = 0.02/2 = 0.01 s.
