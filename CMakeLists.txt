@@ -11,7 +11,7 @@ add_compile_options(-Wall -Wextra)
 # The ROS packages the package builds against; the same list (but message_generation, a build
 # tool) is exported as CATKIN_DEPENDS and named in package.xml.
 set(ROS_DEPS roscpp std_msgs std_srvs geometry_msgs nav_msgs sensor_msgs tf2 tf2_ros tf2_msgs
-             urdf diagnostic_updater diagnostic_msgs rosbag)
+             urdf diagnostic_updater diagnostic_msgs rosbag dynamic_reconfigure)
 find_package(catkin REQUIRED COMPONENTS ${ROS_DEPS} message_generation)
 find_package(Eigen3 REQUIRED)
 find_package(PkgConfig REQUIRED)
@@ -20,6 +20,9 @@ find_package(urdfdom REQUIRED)
 
 add_message_files(FILES ControllerState.msg WheelState.msg WheelStates.msg WheelVoltages.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+# base_controller's live parameters (doc/parameters.md): BaseControllerConfig.h and the python
+# module that dynparam and rqt_reconfigure read; before catkin_package.
+generate_dynamic_reconfigure_options(cfg/BaseController.cfg)
 
 catkin_package(
   INCLUDE_DIRS include
@@ -74,13 +77,15 @@ add_library(diff_drive_can_socketcan
   src/can/socketcan.cpp)
 target_link_libraries(diff_drive_can_socketcan diff_drive_can_core)
 
-# Layer 3: ROS glue shared by the nodes (parameters, URDF from robot_description, messages).
+# Layer 3: ROS glue shared by the nodes (parameters, URDF from robot_description, messages,
+# the live parameters of cfg/BaseController.cfg).
 add_library(diff_drive_can_ros
   src/ros/drive_geometry_config.cpp
+  src/ros/loop_reconfigure.cpp
   src/ros/node_config.cpp
   src/ros/wheel_state_conversion.cpp)
 target_include_directories(diff_drive_can_ros PUBLIC ${catkin_INCLUDE_DIRS})
-add_dependencies(diff_drive_can_ros ${PROJECT_NAME}_generate_messages_cpp)
+add_dependencies(diff_drive_can_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
 target_link_libraries(diff_drive_can_ros diff_drive_can_socketcan diff_drive_can_config
                       diff_drive_can_core ${catkin_LIBRARIES})
 
@@ -91,6 +96,7 @@ foreach(name ${NODES})
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
   target_link_libraries(${name} diff_drive_can_ros)
 endforeach()
+add_dependencies(base_controller ${PROJECT_NAME}_gencfg)
 
 # Tools: src/tools/<name>.cpp → <name> (ROS-free); src/tools/ros/identify.cpp reads a recorded
 # run with the rosbag API, the math is the core's (identification.h).
@@ -113,7 +119,7 @@ install(TARGETS diff_drive_can_core diff_drive_can_config diff_drive_can_socketc
 install(TARGETS ${NODES} ${TOOLS} identify
         RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
-install(DIRECTORY config doc launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+install(DIRECTORY cfg config doc launch urdf DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 # The msg files are installed by add_message_files (share/diff_drive_can/msg).
 catkin_install_python(PROGRAMS
   scripts/decode_candump.py
@@ -130,7 +136,8 @@ if(CATKIN_ENABLE_TESTING)
       base_control_loop_test can_dbc_test can_protocol_test dynamics_test efforts_test
       feedback_plausibility_test identification_test kinematics_test motor_driver_test
       odometry_test parameter_check_test robot_constraints_test robot_parameters_test
-      simulated_base_test simulated_motor_controller_test socketcan_test speed_limiter_test
+      parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
+      socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
       wheel_speed_controller_test)
     catkin_add_gtest(${name} test/unit/${name}.cpp)
@@ -141,17 +148,22 @@ if(CATKIN_ENABLE_TESTING)
   # The URDF's inertials are read with urdfdom directly (the loader reads only the geometry).
   target_include_directories(urdf_inertials_test PRIVATE ${urdfdom_INCLUDE_DIRS})
   target_link_libraries(urdf_inertials_test ${urdfdom_LIBRARIES})
+  # The live parameters' names and conversions against the generated BaseControllerConfig.
+  catkin_add_gtest(loop_reconfigure_test test/unit/loop_reconfigure_test.cpp)
+  add_dependencies(loop_reconfigure_test ${PROJECT_NAME}_gencfg)
+  target_link_libraries(loop_reconfigure_test diff_drive_can_ros gtest_main)
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
   foreach(name can_bus drive timeout_disabled two_robots)
     catkin_add_executable_with_gtest(${name}_node test/rostest/${name}_node.cpp EXCLUDE_FROM_ALL)
-    add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp)
+    add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
     target_link_libraries(${name}_node diff_drive_can_ros)
     add_dependencies(tests ${name}_node)
   endforeach()
   foreach(name
       can_bus candump_dbc drive_acceleration_limit drive_cmd_vel_timeout drive_constant_twist
-      drive_nan_command drive_odometry_tf drive_reset_odometry drive_square drive_wheel_setpoints
+      drive_nan_command drive_odometry_tf drive_reconfigure drive_reset_odometry drive_square
+      drive_wheel_setpoints
       startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
     add_rostest(test/rostest/${name}.test)
   endforeach()

@@ -26,6 +26,7 @@
   <depend>diagnostic_updater</depend>
   <depend>rosbag</depend>
   <depend>diagnostic_msgs</depend>
+  <depend>dynamic_reconfigure</depend>
   <depend>eigen</depend>
   <depend>yaml-cpp</depend>
   <build_depend>message_generation</build_depend>

@@ -5,11 +5,17 @@
 // (MeasuredWheelSpeeds) and wheel_states, and once per period runs the cmd_vel callbacks,
 // steps the loop and sends the two command frames it returns. ROS carries only what enters
 // and leaves the loop: cmd_vel in; wheel_states, controller_state, cmd_vel_out and diagnostics
-// out. Clocks: the cmd_vel age and the schedule on the monotonic clock (*_mono_ns), the
-// driver's stamps and ages on the realtime clock of the kernel receive stamps (*_real_ns).
+// out. The live parameters (cfg/BaseController.cfg: limits, gains, timeouts) are served by
+// dynamic_reconfigure in a thread and callback queue of their own: a set is validated there
+// with the start-up's validate(), refused whole or published to a ParameterDoubleBuffer, and
+// the socket thread takes it at the start of a period, never inside one. Clocks: the cmd_vel age
+// and the schedule on the monotonic clock (*_mono_ns), the driver's stamps and ages on the realtime
+// clock of the kernel receive stamps (*_real_ns).
 #include <diagnostic_updater/diagnostic_updater.h>
+#include <diff_drive_can/BaseControllerConfig.h>
 #include <diff_drive_can/ControllerState.h>
 #include <diff_drive_can/WheelStates.h>
+#include <dynamic_reconfigure/server.h>
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <poll.h>
@@ -17,15 +23,19 @@
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <boost/thread/recursive_mutex.hpp>
 #include <ctime>
+#include <memory>
 
 #include "diff_drive_can/base_control_loop.h"
 #include "diff_drive_can/drive_geometry_config.h"
 #include "diff_drive_can/feedback_plausibility.h"
+#include "diff_drive_can/loop_reconfigure.h"
 #include "diff_drive_can/measured_wheel_speeds.h"
 #include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/parameter_check.h"
+#include "diff_drive_can/parameter_double_buffer.h"
 #include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
@@ -177,6 +187,59 @@ void publishLimitedCommand(ros::Publisher& pub, const BaseControlOutput& out) {
   c.twist.angular.z = out.V_ref(1);
   pub.publish(c);
 }
+
+/// The dynamic_reconfigure server of the live parameters, in its own callback queue and thread
+/// (never inside a control period). Each request is a whole candidate set: validated with the
+/// start-up's validate(), refused whole (one WARN naming the keys, the values in effect echoed
+/// back) or published to `buffer` for the loop to take at its next period, logged once and
+/// echoed as accepted. Start-up keys stay as loaded: a restart starts from them.
+class LoopReconfigure {
+ public:
+  LoopReconfigure(const ros::NodeHandle& pnh, const BaseControlLoopParameters& in_effect,
+                  ParameterDoubleBuffer<BaseControlLoopParameters>& buffer)
+      : in_effect_(in_effect), buffer_(buffer), spinner_(1, &queue_) {
+    ros::NodeHandle nh(pnh);
+    nh.setCallbackQueue(&queue_);
+    server_.reset(new dynamic_reconfigure::Server<BaseControllerConfig>(mutex_, nh));
+    {
+      // The server starts from the cfg's defaults (or stale ~linear_x_* keys of an earlier
+      // run): show the loaded set before the first callback instead.
+      boost::recursive_mutex::scoped_lock lock(mutex_);
+      server_->updateConfig(toConfig(in_effect_));
+    }
+    server_->setCallback([this](BaseControllerConfig& c, uint32_t) { onRequest(c); });
+    spinner_.start();
+  }
+  ~LoopReconfigure() { spinner_.stop(); }
+
+ private:
+  void onRequest(BaseControllerConfig& config) {
+    const BaseControlLoopParameters candidate = fromConfig(config);
+    const std::vector<std::string> errors = validateReconfigured(candidate);
+    if (!errors.empty()) {
+      std::string text;
+      for (const std::string& e : errors) text += (text.empty() ? "" : "; ") + e;
+      ROS_WARN("base_controller: reconfiguration refused, the values in effect are kept: %s",
+               text.c_str());
+      config = toConfig(in_effect_);
+      return;
+    }
+    config = toConfig(candidate);
+    in_effect_ = candidate;
+    buffer_.publish(candidate);
+    ROS_INFO("base_controller: %s from the next control period: %s",
+             started_ ? "reconfigured" : "live parameters", describe(candidate).c_str());
+    started_ = true;
+  }
+
+  BaseControlLoopParameters in_effect_;  ///< the last accepted set (the loop's from next period)
+  ParameterDoubleBuffer<BaseControlLoopParameters>& buffer_;
+  bool started_ = false;
+  boost::recursive_mutex mutex_;
+  ros::CallbackQueue queue_;
+  ros::AsyncSpinner spinner_;
+  std::unique_ptr<dynamic_reconfigure::Server<BaseControllerConfig>> server_;
+};
 
 void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
                     const BaseControlLoop& loop, const BaseControlOutput& last,
@@ -336,6 +399,9 @@ int main(int argc, char** argv) {
   diagnostic_updater::Updater diagnostics(nh, pnh);
   diagnostics.setHardwareID("diff_drive_can " + link.interface);
   addDiagnostics(diagnostics, driver, loop, out, cmd, counters);
+  ParameterDoubleBuffer<BaseControlLoopParameters> live_parameters;
+  LoopReconfigure reconfigure(pnh, cfg.loop, live_parameters);
+  BaseControlLoopParameters taken = cfg.loop;  // the loop's copy of the double buffer
 
   // ---- the socket loop ----
   const double dt = 1.0 / cfg.control_rate;
@@ -354,6 +420,8 @@ int main(int argc, char** argv) {
       ++counters.overruns;
       next_period_mono_ns = now_mono_ns + period_ns;
     }
+    // Between two periods: a reconfigured set takes effect before this period's step.
+    if (live_parameters.take(taken)) loop.setParameters(taken);
     ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0));  // cmd_vel, this thread
     if (!driver.status().can.sendable() && driver.checkLink() == LinkState::up) {
       ROS_WARN("base_controller: CAN link up again, reopening the socket (queued frames dropped)");
@@ -361,7 +429,7 @@ int main(int argc, char** argv) {
     }
 
     out = loop.step(loopInput(cmd, driver, feedback.measured, now_mono_ns, now_real_ns, dt));
-    logEvents(out, driver, now_real_ns, cfg.loop.cmd_vel_timeout);
+    logEvents(out, driver, now_real_ns, loop.parameters().cmd_vel_timeout);
 
     const CommandSendResult sent = driver.sendVoltages(out.E(0), out.E(1), out.enable, now_real_ns);
     if (!sent.ok()) {

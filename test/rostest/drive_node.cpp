@@ -2,8 +2,11 @@
 // base_controller → wheel_states → odometry, against motor_sim's ground truth. One scenario per
 // test case; each drive_*.test runs one of them (--gtest_filter) on its own simulation
 // (drive_sim.launch), starting from rest.
+#include <diff_drive_can/BaseControllerConfig.h>
 #include <diff_drive_can/ControllerState.h>
+#include <dynamic_reconfigure/Reconfigure.h>
 #include <geometry_msgs/Twist.h>
+#include <geometry_msgs/TwistStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -395,6 +398,128 @@ TEST_F(DriveTest, ResetOdometryZeroesThePose) {
   EXPECT_NEAR(p.x, 0.0, kTwoTicks);
   EXPECT_NEAR(p.y, 0.0, kTwoTicks);
   EXPECT_NEAR(p.th, 0.0, kTwoTicksHeading);
+}
+
+namespace {
+
+/// base_controller's set_parameters (dynamic_reconfigure) with these doubles; false when the
+/// call fails. `echoed`: the values the node answers with, those in effect from its next period.
+bool reconfigure(const std::vector<std::pair<std::string, double>>& doubles,
+                 diff_drive_can::BaseControllerConfig& echoed) {
+  dynamic_reconfigure::Reconfigure srv;
+  for (const auto& d : doubles) {
+    dynamic_reconfigure::DoubleParameter p;
+    p.name = d.first;
+    p.value = d.second;
+    srv.request.config.doubles.push_back(p);
+  }
+  if (!ros::service::call("base_controller/set_parameters", srv)) return false;
+  echoed = diff_drive_can::BaseControllerConfig::__getDefault__();
+  return echoed.__fromMessage__(srv.response.config);
+}
+
+}  // namespace
+
+TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAreRefused) {
+  // config/base_controller.yaml: |v| ≤ 0.6 m/s, |a| ≤ 0.8 m/s², kp 0.5, 100 Hz.
+  const ros::NodeHandle pnh("base_controller");
+  double rate = 0, a_max = 0;
+  ASSERT_TRUE(pnh.getParam("control_rate", rate));
+  ASSERT_TRUE(pnh.getParam("linear/x/max_acceleration", a_max));
+  const double dt = 1.0 / rate;
+  constexpr double v_cmd = 0.5, v_new = 0.3, kp_new = 1.0;  // [m/s], [m/s], [V·s/rad]
+  Latest<geometry_msgs::TwistStamped> out;
+  const ros::Subscriber out_sub = nh_.subscribe<geometry_msgs::TwistStamped>(
+      "cmd_vel_out", 1000, [&](const geometry_msgs::TwistStamped::ConstPtr& m) { out.set(*m); },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  ASSERT_TRUE(
+      ros::service::waitForService("base_controller/set_parameters", ros::Duration(kUmlTimeout)));
+  diff_drive_can::BaseControllerConfig c;
+  ASSERT_TRUE(reconfigure({}, c));  // an empty set: the values in effect, the start-up's
+  EXPECT_EQ(c.linear_x_max_velocity, 0.6);
+  EXPECT_EQ(c.linear_x_min_velocity, -0.6);
+  EXPECT_TRUE(c.linear_x_has_velocity_limits);
+  EXPECT_EQ(c.kp, 0.5);
+
+  // Driving at 0.5 m/s under the 0.6 m/s limit: the limited command is the command.
+  command(v_cmd, 0.0);
+  ASSERT_TRUE(waitFor([&] { return out.get().twist.linear.x == v_cmd; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor(
+      [&] { return std::abs(truth_.get().twist.twist.linear.x - v_cmd) < kTwistTol * v_cmd; },
+      kUmlTimeout));
+
+  // The limit to 0.3 m/s and kp to 1: echoed as accepted.
+  out.record(true);
+  ASSERT_TRUE(reconfigure(
+      {{"linear_x_max_velocity", v_new}, {"linear_x_min_velocity", -v_new}, {"kp", kp_new}}, c));
+  const ros::Time accepted = ros::Time::now();  // the node published the set before answering
+  EXPECT_EQ(c.linear_x_max_velocity, v_new);
+  EXPECT_EQ(c.linear_x_min_velocity, -v_new);
+  EXPECT_EQ(c.kp, kp_new);
+  // cmd_vel_out: the periods stamped after the answer. A period that began before the set was
+  // published may still be stamped after it (the stamp is taken when the period publishes), so
+  // the first of them may show the old limit, the second must show the new one: the reference
+  // leaves 0.5 m/s, falling at a_max·dt per period (0.008 m/s at 100 Hz), never jumping to 0.3.
+  ASSERT_TRUE(
+      waitFor([&] { return std::abs(out.get().twist.linear.x - v_new) < 1e-9; }, kUmlTimeout));
+  std::vector<geometry_msgs::TwistStamped> after;
+  for (const auto& m : out.recorded()) {
+    if (m.header.stamp > accepted) after.push_back(m);
+  }
+  out.record(false);
+  ASSERT_GE(after.size(), 3u);
+  size_t first_changed = after.size();
+  for (size_t i = 0; i < after.size() && first_changed == after.size(); ++i) {
+    if (after[i].twist.linear.x < v_cmd - 0.5 * a_max * dt) first_changed = i;
+  }
+  std::printf("reconfigure: cmd_vel_out follows in period %zu after the answer (1 = next)\n",
+              first_changed + 1);
+  EXPECT_LE(first_changed, 1u) << "the new limit took more than two periods";
+  constexpr double kRoundingTol = 1e-9;  // [m/s] the limiter's steps are exact up to rounding
+  for (size_t i = 1; i < after.size(); ++i) {
+    EXPECT_LE(after[i - 1].twist.linear.x - after[i].twist.linear.x, a_max * dt + kRoundingTol)
+        << "the reference jumped at " << i;
+  }
+
+  // The true speed settles at the new limit: within 2 % of 0.3 m/s, then on average over 1 s.
+  ASSERT_TRUE(waitFor(
+      [&] { return std::abs(truth_.get().twist.twist.linear.x - v_new) < kTwistTol * v_new; },
+      kUmlTimeout))
+      << truth_.get().twist.twist.linear.x;
+  const auto meanTrueSpeed = [&] {  // over 1 s of ground-truth stamps
+    truth_.record(true);
+    const ros::Time from = truth_.get().header.stamp;
+    EXPECT_TRUE(
+        waitFor([&] { return (truth_.get().header.stamp - from).toSec() >= 1.0; }, kUmlTimeout));
+    const auto h = truth_.recorded();
+    truth_.record(false);
+    double mean = 0;
+    for (const auto& t : h) mean += t.twist.twist.linear.x / h.size();
+    return mean;
+  };
+  const double settled = meanTrueSpeed();
+  std::printf("reconfigure: true speed %.4f m/s at the new limit %.1f m/s (%.2f %%)\n", settled,
+              v_new, 100.0 * (settled - v_new) / v_new);
+  EXPECT_NEAR(settled, v_new, kTwistTol * v_new);
+
+  // Invalid sets change nothing, not even their valid part: min > max on linear/x (min_velocity
+  // must be <= 0 while enabled) with a valid max of 0.1 m/s, then a NaN kp with 2.0 for ki.
+  ASSERT_TRUE(reconfigure({{"linear_x_min_velocity", 0.5}, {"linear_x_max_velocity", 0.1}}, c));
+  EXPECT_EQ(c.linear_x_max_velocity, v_new);
+  EXPECT_EQ(c.linear_x_min_velocity, -v_new);
+  ASSERT_TRUE(reconfigure({{"kp", std::nan("")}, {"ki", 2.0}}, c));
+  EXPECT_EQ(c.kp, kp_new);
+  EXPECT_EQ(c.ki, 5.0);
+  ASSERT_TRUE(reconfigure({}, c));  // and what the node serves afterwards is the same
+  EXPECT_EQ(c.linear_x_max_velocity, v_new);
+  EXPECT_EQ(c.kp, kp_new);
+  // The loop still runs at the old values: the limited command stays 0.3 (not 0.1) for 50
+  // periods and the robot keeps its speed.
+  const uint64_t n = out.n();
+  ASSERT_TRUE(waitFor([&] { return out.n() > n + 50; }, kUmlTimeout));
+  EXPECT_NEAR(out.get().twist.linear.x, v_new, kRoundingTol);
+  EXPECT_NEAR(meanTrueSpeed(), v_new, kTwistTol * v_new);
+  stopAndWait();
 }
 
 int main(int argc, char** argv) {
