@@ -548,7 +548,29 @@ def check_sim_launch(ros):
         rc, out = run("rostopic echo -n 1 /diagnostics", timeout=ROS_START_S, env=ros)
         assert rc == 0 and 'name: "base_controller: CAN link"' in out, out + shown(sim)
         check_teleop(ros)
+        check_dynparam(ros, sim)
         assert sim.proc_.poll() is None, "sim.launch ended" + shown(sim)
+
+
+def check_dynparam(ros, sim):
+    """dynparam set/get against the running base_controller: the new limit is echoed and logged
+    once as in effect, an invalid set is refused with a WARN naming the key, then the
+    yaml's value is restored."""
+    dynparam = "rosrun dynamic_reconfigure dynparam "
+    rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.3", env=ros)
+    assert rc == 0, out + shown(sim)
+    rc, out = run(dynparam + "get /base_controller", env=ros)
+    assert rc == 0 and "'linear_x_max_velocity': 0.3," in out, out
+    assert sim.wait_for(r"reconfigured from the next control period: .*"
+                        r"linear_x_max_velocity = 0\.3,", COMMAND_S), shown(sim)
+    rc, out = run(dynparam + "set /base_controller linear_x_min_velocity 0.5", env=ros)
+    assert rc == 0, out
+    assert sim.wait_for(r"reconfiguration refused, the values in effect are kept: "
+                        r"linear_x_min_velocity = 0\.5 must be <= 0", COMMAND_S), shown(sim)
+    rc, out = run(dynparam + "get /base_controller", env=ros)
+    assert rc == 0 and "'linear_x_min_velocity': -0.6," in out, out
+    rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.6", env=ros)
+    assert rc == 0, out
 
 
 def check_teleop(ros):
@@ -644,6 +666,7 @@ CHECKS = [
     (r"^roslaunch diff_drive_can sim\.launch$", "sim_launch"),
     (r"^rostopic echo /diagnostics$", "sim_launch"),
     (r"^rosrun diff_drive_can teleop_keyboard\.py$", "sim_launch"),
+    (r"^rosrun dynamic_reconfigure dynparam (set|get) /base_controller\b", "sim_launch"),
     (r"^roslaunch diff_drive_can display\.launch$", "display_launch"),
     (r"^rosdep install\b", "ubuntu_only"),
 ]
