@@ -225,10 +225,12 @@ class LoopReconfigure {
       return;
     }
     config = toConfig(candidate);
+    const std::string values = describe(candidate);
+    if (started_ && values == describe(in_effect_)) return;  // nothing changed: nothing to log
     in_effect_ = candidate;
     buffer_.publish(candidate);
     ROS_INFO("base_controller: %s from the next control period: %s",
-             started_ ? "reconfigured" : "live parameters", describe(candidate).c_str());
+             started_ ? "reconfigured" : "live parameters", values.c_str());
     started_ = true;
   }
 

@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Log.h>
 #include <std_srvs/Empty.h>
 #include <tf2_msgs/TFMessage.h>
 
@@ -428,6 +429,25 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   ASSERT_TRUE(pnh.getParam("linear/x/max_acceleration", a_max));
   const double dt = 1.0 / rate;
   constexpr double v_cmd = 0.5, v_new = 0.3, kp_new = 1.0;  // [m/s], [m/s], [V·s/rad]
+  // base_controller's log lines about reconfiguration, from /rosout.
+  std::mutex log_mutex;
+  std::vector<rosgraph_msgs::Log> log;
+  const ros::Subscriber log_sub = nh_.subscribe<rosgraph_msgs::Log>(
+      "/rosout", 1000, [&](const rosgraph_msgs::Log::ConstPtr& m) {
+        if (m->name != "/base_controller" || m->msg.find("reconfigur") == std::string::npos) return;
+        std::lock_guard<std::mutex> l(log_mutex);
+        log.push_back(*m);
+      });
+  const auto logged = [&](const std::string& kind, const std::string& text) {
+    std::lock_guard<std::mutex> l(log_mutex);
+    std::vector<rosgraph_msgs::Log> found;
+    for (const auto& m : log) {
+      if (m.msg.find(kind) != std::string::npos && m.msg.find(text) != std::string::npos) {
+        found.push_back(m);
+      }
+    }
+    return found;
+  };
   Latest<geometry_msgs::TwistStamped> out;
   const ros::Subscriber out_sub = nh_.subscribe<geometry_msgs::TwistStamped>(
       "cmd_vel_out", 1000, [&](const geometry_msgs::TwistStamped::ConstPtr& m) { out.set(*m); },
@@ -440,6 +460,12 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   EXPECT_EQ(c.linear_x_min_velocity, -0.6);
   EXPECT_TRUE(c.linear_x_has_velocity_limits);
   EXPECT_EQ(c.kp, 0.5);
+  EXPECT_EQ(c.cmd_vel_timeout, 0.5);
+  // cmd_vel_timeout off, live too: a guest stall that keeps this test's cmd_vel publisher from
+  // the CPU for 0.5 s would otherwise stop the robot (drive_cmd_vel_timeout tests the timeout),
+  // and the speed could not settle while the machine is loaded.
+  ASSERT_TRUE(reconfigure({{"cmd_vel_timeout", 0.0}}, c));
+  EXPECT_EQ(c.cmd_vel_timeout, 0.0);
 
   // Driving at 0.5 m/s under the 0.6 m/s limit: the limited command is the command.
   command(v_cmd, 0.0);
@@ -448,32 +474,42 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
       [&] { return std::abs(truth_.get().twist.twist.linear.x - v_cmd) < kTwistTol * v_cmd; },
       kUmlTimeout));
 
-  // The limit to 0.3 m/s and kp to 1: echoed as accepted.
+  // The limit to 0.3 m/s and kp to 1: echoed as accepted, and logged once. The log's stamp
+  // is when the node published the set to its loop (the answer reaches this test much later
+  // in user-mode-linux, whose TCP hand-offs take tens to hundreds of ms).
   out.record(true);
   ASSERT_TRUE(reconfigure(
       {{"linear_x_max_velocity", v_new}, {"linear_x_min_velocity", -v_new}, {"kp", kp_new}}, c));
-  const ros::Time accepted = ros::Time::now();  // the node published the set before answering
   EXPECT_EQ(c.linear_x_max_velocity, v_new);
   EXPECT_EQ(c.linear_x_min_velocity, -v_new);
   EXPECT_EQ(c.kp, kp_new);
-  // cmd_vel_out: the periods stamped after the answer. A period that began before the set was
+  const std::string kAcceptedLine = "linear_x_max_velocity = 0.3, ";
+  ASSERT_TRUE(
+      waitFor([&] { return logged("reconfigured from", kAcceptedLine).size() == 1; }, kUmlTimeout));
+  const ros::Time accepted = logged("reconfigured from", kAcceptedLine).front().header.stamp;
+  // cmd_vel_out: the periods stamped after that. A period that began before the set was
   // published may still be stamped after it (the stamp is taken when the period publishes), so
   // the first of them may show the old limit, the second must show the new one: the reference
   // leaves 0.5 m/s, falling at a_max·dt per period (0.008 m/s at 100 Hz), never jumping to 0.3.
   ASSERT_TRUE(
       waitFor([&] { return std::abs(out.get().twist.linear.x - v_new) < 1e-9; }, kUmlTimeout));
+  const auto recorded = out.recorded();
+  out.record(false);
   std::vector<geometry_msgs::TwistStamped> after;
-  for (const auto& m : out.recorded()) {
+  for (const auto& m : recorded) {
     if (m.header.stamp > accepted) after.push_back(m);
   }
-  out.record(false);
-  ASSERT_GE(after.size(), 3u);
+  ASSERT_GE(after.size(), 3u) << recorded.size() << " recorded, from "
+                              << (recorded.empty() ? 0.0 : recorded.front().header.stamp.toSec())
+                              << " to "
+                              << (recorded.empty() ? 0.0 : recorded.back().header.stamp.toSec())
+                              << ", answer at " << accepted.toSec();
   size_t first_changed = after.size();
   for (size_t i = 0; i < after.size() && first_changed == after.size(); ++i) {
     if (after[i].twist.linear.x < v_cmd - 0.5 * a_max * dt) first_changed = i;
   }
-  std::printf("reconfigure: cmd_vel_out follows in period %zu after the answer (1 = next)\n",
-              first_changed + 1);
+  // Measured, in the JUnit XML: the period (1 = the first stamped after the log) that follows.
+  RecordProperty("cmd_vel_out_follows_in_period", static_cast<int>(first_changed + 1));
   EXPECT_LE(first_changed, 1u) << "the new limit took more than two periods";
   constexpr double kRoundingTol = 1e-9;  // [m/s] the limiter's steps are exact up to rounding
   for (size_t i = 1; i < after.size(); ++i) {
@@ -481,26 +517,34 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
         << "the reference jumped at " << i;
   }
 
-  // The true speed settles at the new limit: within 2 % of 0.3 m/s, then on average over 1 s.
-  ASSERT_TRUE(waitFor(
-      [&] { return std::abs(truth_.get().twist.twist.linear.x - v_new) < kTwistTol * v_new; },
-      kUmlTimeout))
-      << truth_.get().twist.twist.linear.x;
-  const auto meanTrueSpeed = [&] {  // over 1 s of ground-truth stamps
-    truth_.record(true);
-    const ros::Time from = truth_.get().header.stamp;
-    EXPECT_TRUE(
-        waitFor([&] { return (truth_.get().header.stamp - from).toSec() >= 1.0; }, kUmlTimeout));
-    const auto h = truth_.recorded();
-    truth_.record(false);
-    double mean = 0;
-    for (const auto& t : h) mean += t.twist.twist.linear.x / h.size();
-    return mean;
+  // The true speed settles at the new limit: every ground-truth sample within 2 % of 0.3 m/s
+  // for 0.5 s of its stamps (a guest stall that starves the cmd_vel publisher past
+  // cmd_vel_timeout slows the robot for a moment; it must settle again, within the deadline).
+  const auto settlesAt = [&](double v, const char* name) {
+    constexpr double kSettleSpan = 0.5;  // [s] of ground-truth stamps
+    ros::Time since;
+    uint64_t seen = truth_.n();
+    double worst = 0;  // [m/s] largest |v_true − v| in the settled span
+    const bool ok = waitFor(
+        [&] {
+          if (truth_.n() == seen) return false;
+          seen = truth_.n();
+          const auto m = truth_.get();
+          const double e = std::abs(m.twist.twist.linear.x - v);
+          if (e >= kTwistTol * v) {
+            since = ros::Time();
+            worst = 0;
+            return false;
+          }
+          if (since.isZero()) since = m.header.stamp;
+          worst = std::max(worst, e);
+          return (m.header.stamp - since).toSec() >= kSettleSpan;
+        },
+        kUmlTimeout);
+    RecordProperty(name, std::to_string(100.0 * worst / v));  // [%] the settled span's worst
+    return ok;
   };
-  const double settled = meanTrueSpeed();
-  std::printf("reconfigure: true speed %.4f m/s at the new limit %.1f m/s (%.2f %%)\n", settled,
-              v_new, 100.0 * (settled - v_new) / v_new);
-  EXPECT_NEAR(settled, v_new, kTwistTol * v_new);
+  EXPECT_TRUE(settlesAt(v_new, "settle_error_percent")) << truth_.get().twist.twist.linear.x;
 
   // Invalid sets change nothing, not even their valid part: min > max on linear/x (min_velocity
   // must be <= 0 while enabled) with a valid max of 0.1 m/s, then a NaN kp with 2.0 for ki.
@@ -510,6 +554,14 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   ASSERT_TRUE(reconfigure({{"kp", std::nan("")}, {"ki", 2.0}}, c));
   EXPECT_EQ(c.kp, kp_new);
   EXPECT_EQ(c.ki, 5.0);
+  // One WARN per refused set, naming the live keys; nothing logged as accepted.
+  EXPECT_TRUE(waitFor(
+      [&] {
+        return logged("refused", "linear_x_min_velocity = 0.5 must be <= 0").size() == 1 &&
+               logged("refused", "kp = nan must be finite").size() == 1;
+      },
+      kUmlTimeout));
+  EXPECT_EQ(logged("reconfigured from", "").size(), 2u);  // the timeout and the limit only
   ASSERT_TRUE(reconfigure({}, c));  // and what the node serves afterwards is the same
   EXPECT_EQ(c.linear_x_max_velocity, v_new);
   EXPECT_EQ(c.kp, kp_new);
@@ -518,7 +570,8 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   const uint64_t n = out.n();
   ASSERT_TRUE(waitFor([&] { return out.n() > n + 50; }, kUmlTimeout));
   EXPECT_NEAR(out.get().twist.linear.x, v_new, kRoundingTol);
-  EXPECT_NEAR(meanTrueSpeed(), v_new, kTwistTol * v_new);
+  EXPECT_TRUE(settlesAt(v_new, "settle_error_percent_after_refusals"))
+      << truth_.get().twist.twist.linear.x;
   stopAndWait();
 }
 

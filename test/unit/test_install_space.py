@@ -156,7 +156,7 @@ def test_everything_a_user_runs_is_installed(prefix):
         path = os.path.join(libexec, exe)
         assert os.path.isfile(path) and os.access(path, os.X_OK), path
     shared = ["package.xml", "cmake/diff_drive_canConfig.cmake", "doc/diff_drive_can.dbc"]
-    for folder in ("launch", "config", "urdf", "msg"):
+    for folder in ("launch", "config", "urdf", "msg", "cfg"):
         shared += [os.path.join(folder, f) for f in os.listdir(os.path.join(REPO, folder))]
     assert "launch/base.launch" in shared and "msg/WheelStates.msg" in shared, shared
     for rel in shared:
@@ -164,6 +164,10 @@ def test_everything_a_user_runs_is_installed(prefix):
     for header in os.listdir(os.path.join(REPO, "include", PKG)):
         assert os.path.isfile(os.path.join(prefix, "include", PKG, header)), header
     assert os.path.isfile(os.path.join(prefix, "include", PKG, "WheelStates.h"))
+    # cfg/BaseController.cfg: the C++ config and the python module dynparam reads.
+    assert os.path.isfile(os.path.join(prefix, "include", PKG, "BaseControllerConfig.h"))
+    assert os.path.isfile(os.path.join(prefix, "lib", "python3", "dist-packages", PKG, "cfg",
+                                       "BaseControllerConfig.py"))
     assert os.path.isdir(os.path.join(prefix, "lib", "python3", "dist-packages", PKG, "msg"))
 
 
