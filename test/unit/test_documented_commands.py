@@ -553,24 +553,23 @@ def check_sim_launch(ros):
 
 
 def check_dynparam(ros, sim):
-    """dynparam set/get against the running base_controller: the new limit is echoed and logged
-    once as in effect, an invalid set is refused with a WARN naming the key, then the
-    yaml's value is restored."""
+    """dynparam set/get against the running base_controller: an invalid set is refused with a
+    WARN naming the key (stderr; the INFO lines on stdout reach a pipe only in 4 KiB blocks),
+    and get shows the accepted limit with the refused value not applied. Deadlines of a ROS
+    start: the first rosrun crawls the package path (90 s measured in a loaded user-mode-linux
+    guest, 25 s afterwards)."""
     dynparam = "rosrun dynamic_reconfigure dynparam "
-    rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.3", env=ros)
-    assert rc == 0, out + shown(sim)
-    rc, out = run(dynparam + "get /base_controller", env=ros)
-    assert rc == 0 and "'linear_x_max_velocity': 0.3," in out, out
-    assert sim.wait_for(r"reconfigured from the next control period: .*"
-                        r"linear_x_max_velocity = 0\.3,", COMMAND_S), shown(sim)
-    rc, out = run(dynparam + "set /base_controller linear_x_min_velocity 0.5", env=ros)
-    assert rc == 0, out
+    rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.3", env=ros,
+                  timeout=ROS_START_S)
+    assert rc == 0 and "error" not in out, out + shown(sim)
+    rc, out = run(dynparam + "set /base_controller linear_x_min_velocity 0.5", env=ros,
+                  timeout=ROS_START_S)
+    assert rc == 0 and "error" not in out, out
     assert sim.wait_for(r"reconfiguration refused, the values in effect are kept: "
                         r"linear_x_min_velocity = 0\.5 must be <= 0", COMMAND_S), shown(sim)
-    rc, out = run(dynparam + "get /base_controller", env=ros)
-    assert rc == 0 and "'linear_x_min_velocity': -0.6," in out, out
-    rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.6", env=ros)
+    rc, out = run(dynparam + "get /base_controller", env=ros, timeout=ROS_START_S)
     assert rc == 0, out
+    assert "'linear_x_max_velocity': 0.3," in out and "'linear_x_min_velocity': -0.6," in out, out
 
 
 def check_teleop(ros):
