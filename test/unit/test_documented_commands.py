@@ -566,7 +566,28 @@ def check_sim_launch(ros):
         rc, out = run("rostopic echo -n 1 /diagnostics", timeout=ROS_START_S, env=ros)
         assert rc == 0 and 'name: "base_controller: CAN link"' in out, out + shown(sim)
         check_teleop(ros)
+        check_dynparam(ros, sim)
         assert sim.proc_.poll() is None, "sim.launch ended" + shown(sim)
+
+
+def check_dynparam(ros, sim):
+    """dynparam set/get against the running base_controller: an invalid set is refused with a
+    WARN naming the key (stderr; the INFO lines on stdout reach a pipe only in 4 KiB blocks),
+    and get shows the accepted limit with the refused value not applied. Deadlines of a ROS
+    start: the first rosrun crawls the package path (90 s measured in a loaded user-mode-linux
+    guest, 25 s afterwards)."""
+    dynparam = "rosrun dynamic_reconfigure dynparam "
+    rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.3", env=ros,
+                  timeout=ROS_START_S)
+    assert rc == 0 and "error" not in out, out + shown(sim)
+    rc, out = run(dynparam + "set /base_controller linear_x_min_velocity 0.5", env=ros,
+                  timeout=ROS_START_S)
+    assert rc == 0 and "error" not in out, out
+    assert sim.wait_for(r"reconfiguration refused, the values in effect are kept: "
+                        r"linear_x_min_velocity = 0\.5 must be <= 0", COMMAND_S), shown(sim)
+    rc, out = run(dynparam + "get /base_controller", env=ros, timeout=ROS_START_S)
+    assert rc == 0, out
+    assert "'linear_x_max_velocity': 0.3," in out and "'linear_x_min_velocity': -0.6," in out, out
 
 
 def check_teleop(ros):
@@ -672,6 +693,7 @@ CHECKS = [
     (r"^roslaunch diff_drive_can sim\.launch$", "sim_launch"),
     (r"^rostopic echo /diagnostics$", "sim_launch"),
     (r"^rosrun diff_drive_can teleop_keyboard\.py$", "sim_launch"),
+    (r"^rosrun dynamic_reconfigure dynparam (set|get) /base_controller\b", "sim_launch"),
     (r"^roslaunch diff_drive_can display\.launch$", "display_launch"),
     (r"^rosdep install\b", "ubuntu_only"),
     (r"^catkin_make install$", "install_space"),
