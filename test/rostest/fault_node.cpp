@@ -673,6 +673,35 @@ TEST_F(FaultTest, MalformedFeedbackIsCountedInDiagnostics) {
   EXPECT_TRUE(state_.get().enable);  // nothing else happened
 }
 
+// Row 9: a flood of 20k frames/s on an unrelated id left the commands at 99-100/s and odometry
+// within 2.8 mm (good): kept so. The kernel's id filters keep the flood out of the base's
+// socket; the commands keep their rate, odometry its accuracy.
+TEST_F(FaultTest, FloodOnAnUnrelatedIdChangesNothing) {
+  driveToSpeed();
+  bus_.clear();
+  const ros::WallTime start = ros::WallTime::now();
+  uint64_t flooded = 0;
+  const uint8_t data[8] = {0xDE, 0xAD, 0xBE, 0xEF, 0, 0, 0, 0};
+  while ((ros::WallTime::now() - start).toSec() < 2.0) {
+    for (int i = 0; i < 100; ++i) flooded += bus_.write(0x123, data, 8) ? 1 : 0;
+  }
+  const double seconds = (ros::WallTime::now() - start).toSec();
+  const double rate = static_cast<double>(commandsTo(kRight).size()) / seconds;
+  std::fprintf(stderr, "fault_node: %.0f flood frames/s for %.2f s; right commands %.1f/s\n",
+               static_cast<double>(flooded) / seconds, seconds, rate);
+  EXPECT_GT(static_cast<double>(flooded) / seconds, 1000.0) << "no flood to speak of";
+  // 100 Hz control rate; a guest stall of 0.2 s in these 2 s would take 10 %.
+  EXPECT_GT(rate, 80.0) << "the flood starved the command stream";
+  EXPECT_TRUE(state_.get().enable);
+  driveFurther(0.05);
+  stopAndWait();
+  double position = 0, heading = 0;
+  poseError(position, heading);
+  EXPECT_LT(position, 0.01);
+  EXPECT_LT(heading, 1.0 * M_PI / 180);
+  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+}
+
 // Row 10: motor_sim killed (kill -9) and restarted by roslaunch (respawn): offline at once, 0 V
 // sent, back to driving when its feedback returns; its restart (a `boot` heartbeat) is a new
 // baseline, so /odom does not jump although the new controller counts from 0.
