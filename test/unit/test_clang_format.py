@@ -25,14 +25,14 @@ def test_the_file_list_is_not_empty():
 
 
 def test_every_cpp_file_is_clang_format_clean():
+    """One clang-format process for all files (a process per file costs minutes in
+    user-mode-linux); its messages name each file that is not clean."""
     assert os.path.isfile(os.path.join(REPO, ".clang-format"))
-    unclean = []
-    for path in cpp_files():
-        result = subprocess.run(["clang-format", "--dry-run", "--Werror", path],
-                                cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                universal_newlines=True, timeout=120)
-        if result.returncode != 0:
-            unclean.append("%s (%d lines to change)" % (os.path.relpath(path, REPO),
-                                                        result.stdout.count("warning:")
-                                                        + result.stdout.count("error:")))
-    assert not unclean, "not clang-format clean (run clang-format -i):\n" + "\n".join(unclean)
+    result = subprocess.run(["clang-format", "--dry-run", "--Werror"] + cpp_files(),
+                            cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            universal_newlines=True, timeout=600)
+    unclean = sorted({os.path.relpath(line.split(":", 1)[0], REPO)
+                      for line in result.stdout.splitlines()
+                      if ": error:" in line or ": warning:" in line})
+    assert result.returncode == 0 and not unclean, (
+        "not clang-format clean (run clang-format -i):\n" + "\n".join(unclean) + result.stdout[-2000:])
