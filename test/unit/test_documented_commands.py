@@ -571,20 +571,15 @@ def check_sim_launch(ros):
 
 
 def check_dynparam(ros, sim):
-    """dynparam set/get against the running base_controller: an invalid set is refused with a
-    WARN naming the key (stderr; the INFO lines on stdout reach a pipe only in 4 KiB blocks),
-    and get shows the accepted limit with the refused value not applied. Deadlines of a ROS
-    start: the first rosrun crawls the package path (90 s measured in a loaded user-mode-linux
-    guest, 25 s afterwards)."""
+    """The README's dynparam set and get against the running base_controller: the set is
+    accepted and get shows it in effect. (A refused set, with its WARN naming the key, is the
+    rostest drive_reconfigure's: each rosrun here costs 25 s of python in user-mode-linux.)
+    Deadlines of a ROS start: the first rosrun crawls the package path (90 s measured in a
+    loaded user-mode-linux guest)."""
     dynparam = "rosrun dynamic_reconfigure dynparam "
     rc, out = run(dynparam + "set /base_controller linear_x_max_velocity 0.3", env=ros,
                   timeout=ROS_START_S)
     assert rc == 0 and "error" not in out, out + shown(sim)
-    rc, out = run(dynparam + "set /base_controller linear_x_min_velocity 0.5", env=ros,
-                  timeout=ROS_START_S)
-    assert rc == 0 and "error" not in out, out
-    assert sim.wait_for(r"reconfiguration refused, the values in effect are kept: "
-                        r"linear_x_min_velocity = 0\.5 must be <= 0", COMMAND_S), shown(sim)
     rc, out = run(dynparam + "get /base_controller", env=ros, timeout=ROS_START_S)
     assert rc == 0, out
     assert "'linear_x_max_velocity': 0.3," in out and "'linear_x_min_velocity': -0.6," in out, out
