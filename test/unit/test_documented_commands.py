@@ -472,10 +472,13 @@ def check_fetch_uml_fallback():
 
 
 def check_fuzz():
-    """scripts/fuzz [RUNS]: its usage here (it compiles with clang; the 10^6-input run is the
-    closing note's and doc/faults.md's, about a minute on the host)."""
+    """scripts/fuzz [RUNS]: its usage, and a short run (10^4 inputs) that builds the fuzzer
+    with clang from setup's packages and finds nothing (the 10^6-input run is the closing
+    note's and doc/faults.md's, 24 s on the host)."""
     rc, out = run("scripts/fuzz --help")
     assert rc == 0 and "Usage: scripts/fuzz [RUNS]" in out, out
+    rc, out = run("scripts/fuzz 10000", timeout=600)
+    assert rc == 0 and "fuzz: 10000 inputs, 0 crashes, 0 sanitizer reports" in out, out
 
 
 def check_sanitize():
