@@ -471,12 +471,25 @@ def check_fetch_uml_fallback():
                          r"http\S+ \S+, fetched \d{4}-\d\d-\d\d", out, re.M), out
 
 
+def in_user_mode_linux():
+    with open("/proc/cpuinfo") as f:
+        text = f.read()
+    return "User Mode Linux" in text or re.search(r"^model name\s*: UML", text, re.M) is not None
+
+
 def check_fuzz():
-    """scripts/fuzz [RUNS]: its usage, and a short run (10^4 inputs) that builds the fuzzer
-    with clang from setup's packages and finds nothing (the 10^6-input run is the closing
-    note's and doc/faults.md's, 24 s on the host)."""
+    """scripts/fuzz [RUNS]: its usage, the build with clang from setup's packages, and on the
+    host a short run (10^4 inputs) that finds nothing; inside user-mode-linux, where ASan
+    cannot run, the clear refusal (the 10^6-input run is the closing note's and
+    doc/faults.md's, 24 s on the host)."""
     rc, out = run("scripts/fuzz --help")
     assert rc == 0 and "Usage: scripts/fuzz [RUNS]" in out, out
+    rc, out = run("scripts/fuzz --build", timeout=600)  # clang from setup's packages
+    assert rc == 0 and "fuzz: built" in out, out
+    if in_user_mode_linux():  # ASan cannot map its shadow memory there (sanitizers#856)
+        rc, out = run("scripts/fuzz 10000")
+        assert rc == 2 and "inside user-mode-linux" in out, out
+        return
     rc, out = run("scripts/fuzz 10000", timeout=600)
     assert rc == 0 and "fuzz: 10000 inputs, 0 crashes, 0 sanitizer reports" in out, out
 
