@@ -400,6 +400,16 @@ class FaultTest : public ::testing::Test {
     EXPECT_GT(compared, odom.size() / 2) << "ground truth does not cover the odometry";
     return worst;
   }
+  /// Stops, then: odometry within `position_tol` [m] and 1° of ground truth since SetUp, and
+  /// every /odom step the true motion between its stamps (kMaxOdomStep).
+  void stopAndExpectNothingLost(double position_tol) {
+    stopAndWait();
+    double position = 0, heading = 0;
+    poseError(position, heading);
+    EXPECT_LT(position, position_tol);
+    EXPECT_LT(heading, 1.0 * M_PI / 180);
+    EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  }
   /// Decoded commands the base sent to `node` since bus_.clear().
   std::vector<protocol::VoltageCommand> commandsTo(uint8_t node) {
     std::vector<protocol::VoltageCommand> out;
@@ -465,12 +475,7 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   // Back online: driving again.
   ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
   driveFurther(0.1);
-  stopAndWait();
-  double position = 0, heading = 0;
-  poseError(position, heading);
-  EXPECT_LT(position, 0.02);
-  EXPECT_LT(heading, 1.0 * M_PI / 180);
-  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  stopAndExpectNothingLost(0.02);
 }
 
 // Row 2: vcan0 down for 2 s, then up, dropped the 52 mm rolled during the outage (5 cm).
@@ -490,12 +495,7 @@ TEST_F(FaultTest, InterfaceDownForTwoSecondsLosesNoMotion) {
       << "no WARN 'recovered after' of the CAN link";
   ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
   driveFurther(0.1);
-  stopAndWait();
-  double position = 0, heading = 0;
-  poseError(position, heading);
-  EXPECT_LT(position, 0.01);
-  EXPECT_LT(heading, 1.0 * M_PI / 180);
-  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  stopAndExpectNothingLost(0.01);
 }
 
 // Row 3: one feedback frame with a tick jump of +10⁶ (counter + 1) made /odom jump 6.5 cm / 25°
@@ -519,12 +519,7 @@ TEST_F(FaultTest, ForgedTickJumpIsRejectedAndCounted) {
       kUmlTimeout))
       << "the forged frame is not counted as rejected";
   driveFurther(0.1);
-  stopAndWait();
-  double position = 0, heading = 0;
-  poseError(position, heading);
-  EXPECT_LT(position, 0.01);
-  EXPECT_LT(heading, 1.0 * M_PI / 180);
-  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  stopAndExpectNothingLost(0.01);
 }
 
 // Row 4: a 0.5 s-old feedback frame replayed five times made /odom jump 7.4 cm / 29° and drove
@@ -555,12 +550,7 @@ TEST_F(FaultTest, ReplayedFeedbackIsRejected) {
   std::fprintf(stderr, "fault_node: largest right voltage after the replay %.2f V\n",
                worst_voltage);
   EXPECT_LT(worst_voltage, 11.0) << "the replay drove the right wheel towards the supply";
-  stopAndWait();
-  double position = 0, heading = 0;
-  poseError(position, heading);
-  EXPECT_LT(position, 0.01);
-  EXPECT_LT(heading, 1.0 * M_PI / 180);
-  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  stopAndExpectNothingLost(0.01);
 }
 
 // Row 5: random frames, some of them on the feedback ids, made /odom jump 0.62 m / 142° and
@@ -591,12 +581,7 @@ TEST_F(FaultTest, RandomFramesOnTheFeedbackIdsAreRejected) {
       << "random frames are not counted as rejected";
   ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
   driveFurther(0.1);
-  stopAndWait();
-  double position = 0, heading = 0;
-  poseError(position, heading);
-  EXPECT_LT(position, 0.01);
-  EXPECT_LT(heading, 1.0 * M_PI / 180);
-  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  stopAndExpectNothingLost(0.01);
 }
 
 // Row 6: another sender put −3 V commands on 0x201 at 100 Hz for 3 s and the robot turned
@@ -694,12 +679,7 @@ TEST_F(FaultTest, FloodOnAnUnrelatedIdChangesNothing) {
   EXPECT_GT(rate, 80.0) << "the flood starved the command stream";
   EXPECT_TRUE(state_.get().enable);
   driveFurther(0.05);
-  stopAndWait();
-  double position = 0, heading = 0;
-  poseError(position, heading);
-  EXPECT_LT(position, 0.01);
-  EXPECT_LT(heading, 1.0 * M_PI / 180);
-  EXPECT_LT(largestOdomStep(), kMaxOdomStep);
+  stopAndExpectNothingLost(0.01);
 }
 
 // Row 10: motor_sim killed (kill -9) and restarted by roslaunch (respawn): offline at once, 0 V
