@@ -534,12 +534,5 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
 }
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "drive_test");
-  const int rc = RUN_ALL_TESTS();
-  if (::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
-    std::fprintf(stderr, "drive_test: --gtest_filter selects no test case\n");
-    return 1;
-  }
-  return rc;
+  return diff_drive_can::test::runSelectedTests(argc, argv, "drive_test");
 }

@@ -736,12 +736,5 @@ TEST_F(FaultTest, ControllerRestartIsABaselineWithoutAJump) {
 }
 
 int main(int argc, char** argv) {
-  testing::InitGoogleTest(&argc, argv);
-  ros::init(argc, argv, "fault_test");
-  const int rc = RUN_ALL_TESTS();
-  if (::testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
-    std::fprintf(stderr, "fault_test: --gtest_filter selects no test case\n");
-    return 1;
-  }
-  return rc;
+  return diff_drive_can::test::runSelectedTests(argc, argv, "fault_test");
 }

@@ -3,11 +3,13 @@
 // poses from nav_msgs/Odometry; the latest message of a topic, with an optional history.
 #pragma once
 
+#include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <functional>
 #include <mutex>
 #include <vector>
@@ -70,6 +72,19 @@ struct Latest {
     return history;
   }
 };
+
+/// main() of a rostest node whose .test files each pick one case with --gtest_filter: a
+/// filter that selects nothing is a failure (exit 1), not a silent pass.
+inline int runSelectedTests(int argc, char** argv, const char* node_name) {
+  testing::InitGoogleTest(&argc, argv);
+  ros::init(argc, argv, node_name);
+  const int rc = RUN_ALL_TESTS();
+  if (testing::UnitTest::GetInstance()->test_to_run_count() == 0) {
+    std::fprintf(stderr, "%s: --gtest_filter selects no test case\n", node_name);
+    return 1;
+  }
+  return rc;
+}
 
 }  // namespace test
 }  // namespace diff_drive_can
