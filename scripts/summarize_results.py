@@ -2,12 +2,31 @@
 """Summarises the JUnit XML of scripts/test_suite into the line "N passed, N failed".
 
 A test binary or rostest that exited non-zero without a failing test case in its XML (a
-crash, a timeout, a missing file) counts as one failure, so nothing is lost silently.
+crash, a timeout, a missing file) counts as one failure, so nothing is lost silently. Each
+failure is printed with the first lines of its message, just above the summary line, so that
+the end of a CI log says what failed and why.
 """
 import glob
 import os
 import sys
 import xml.etree.ElementTree as ET
+
+
+MESSAGE_LINES = 12
+
+
+def print_message(case):
+    """The failure's message and text (gtest: file:line and the expectation), indented."""
+    for tag in ("failure", "error"):
+        node = case.find(tag)
+        if node is None:
+            continue
+        text = "\n".join(t for t in (node.get("message"), node.text) if t)
+        lines = [l for l in text.splitlines() if l.strip()]
+        for line in lines[:MESSAGE_LINES]:
+            print("    " + line[:200])
+        if len(lines) > MESSAGE_LINES:
+            print("    ... (%d more lines)" % (len(lines) - MESSAGE_LINES))
 
 
 def main(results_dir):
@@ -32,6 +51,7 @@ def main(results_dir):
                 if case.find("failure") is not None or case.find("error") is not None:
                     cases_failed += 1
                     print("FAILED: %s: %s.%s" % (name, case.get("classname"), case.get("name")))
+                    print_message(case)
                 elif case.find("skipped") is None:
                     passed += 1
         failed += cases_failed

@@ -7,7 +7,8 @@
 // twist go out as nav_msgs/Odometry on `ground_truth` (and optionally tf world→ground_truth).
 // One thread: sleep until a frame or the next event, advance the model to now, drain the
 // socket, send what is due. Every time here is on the monotonic clock (*_mono_ns) but the
-// ground truth's stamp (ros::Time::now()).
+// ground truth's stamp: the ROS time of the model state it carries (not of its publication, which
+// a stalled guest can delay by tens of ms).
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <poll.h>
@@ -46,9 +47,11 @@ class GroundTruthPublisher {
  public:
   GroundTruthPublisher(ros::NodeHandle& nh, const SimConfig& cfg)
       : cfg_(cfg), pub_(nh.advertise<nav_msgs::Odometry>("ground_truth", 10)) {}
-  void publish(const StateVector& x) {
-    const ros::Time stamp = ros::Time::now();
-    if (stamp == last_stamp_) return;  // never two messages with one stamp
+  /// x is the model's state at state_mono_ns (monotonic clock).
+  void publish(const StateVector& x, int64_t state_mono_ns) {
+    const ros::Time stamp = ros::Time::now() - ros::Duration().fromNSec(std::max<int64_t>(
+                                                   0, monotonicNs() - state_mono_ns));
+    if (stamp <= last_stamp_) return;  // never two messages with one stamp, never backwards
     last_stamp_ = stamp;
     nav_msgs::Odometry truth;
     truth.header.stamp = stamp;
@@ -112,6 +115,8 @@ class ModelClock {
       sim_mono_ns_ = t_mono_ns;
     }
   }
+  /// [ns, monotonic] the time the model's state is at.
+  int64_t modelMonoNs() const { return sim_mono_ns_; }
 
  private:
   SimulatedBase& sim_;
@@ -252,7 +257,8 @@ int main(int argc, char** argv) {
       clock.advanceTo(monotonicNs(), mode, E);  // sample late: the kernel stamps the send
       sendFeedback(can, ctl, sim);
     }
-    if (due(now_mono_ns, truth_ns, 0, next_truth_mono_ns)) truth.publish(sim.state());
+    if (due(now_mono_ns, truth_ns, 0, next_truth_mono_ns))
+      truth.publish(sim.state(), clock.modelMonoNs());
   }
   ROS_INFO("motor_sim: %lu/%lu commands received, %lu/%lu lost (counter gaps)",
            static_cast<unsigned long>(ctl[0].commands()),
