@@ -221,3 +221,8 @@ if(benchmark_FOUND)
     install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   endforeach()
 endif()
+# The running stack's timing, measured from the bus (bench/guest_timing.py runs it in the
+# vcan guest); roscpp and SocketCAN only, no Google Benchmark.
+add_executable(bench_bus_timing bench/bus_timing.cpp)
+target_link_libraries(bench_bus_timing diff_drive_can_socketcan ${catkin_LIBRARIES})
+install(TARGETS bench_bus_timing RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})

@@ -247,11 +247,13 @@ BaseControlInput loopInput(const CommandInput& cmd, const MotorDriver& driver,
   return in;
 }
 
-/// cmd_vel_out: the limited command V_ref, while the controllers are online.
-void publishLimitedCommand(ros::Publisher& pub, const BaseControlOutput& out) {
+/// cmd_vel_out: the limited command V_ref, while the controllers are online, stamped with the
+/// start of the period that computed it (the limiter steps by the nominal period).
+void publishLimitedCommand(ros::Publisher& pub, const BaseControlOutput& out,
+                           int64_t period_real_ns) {
   if (!pub || out.state == BaseControlState::offline) return;
   geometry_msgs::TwistStamped c;
-  c.header.stamp = ros::Time::now();
+  c.header.stamp.fromNSec(static_cast<uint64_t>(std::max<int64_t>(period_real_ns, 0)));
   c.twist.linear.x = out.V_ref(0);
   c.twist.angular.z = out.V_ref(1);
   pub.publish(c);
@@ -446,14 +448,16 @@ void logEvents(const BaseControlOutput& out, const MotorDriver& driver, int64_t 
   }
 }
 
-/// Sleeps until a frame is readable on fd (−1: none) or deadline_mono_ns has passed.
+/// Sleeps until a frame is readable on fd (−1: none) or deadline_mono_ns has passed, to the
+/// nanosecond: ppoll takes a timespec, where poll's millisecond timeout, rounded up, quantised
+/// every wait at 1 kHz to the period itself.
 void waitForFrameOrDeadline(int fd, int64_t deadline_mono_ns) {
-  const int64_t wait_ns = deadline_mono_ns - monotonicNs();
-  pollfd pfd{fd, POLLIN, 0};
+  const int64_t wait_ns = std::max<int64_t>(0, deadline_mono_ns - monotonicNs());
+  const timespec ts{wait_ns / 1000000000, wait_ns % 1000000000};
   if (fd >= 0) {
-    poll(&pfd, 1, wait_ns > 0 ? static_cast<int>((wait_ns + 999999) / 1000000) : 0);
+    pollfd pfd{fd, POLLIN, 0};
+    ppoll(&pfd, 1, &ts, nullptr);
   } else if (wait_ns > 0) {
-    const timespec ts{wait_ns / 1000000000, wait_ns % 1000000000};
     nanosleep(&ts, nullptr);
   }
 }
@@ -520,6 +524,7 @@ int main(int argc, char** argv) {
     if (feedback.update(driver, now_real_ns)) states_pub.publish(feedback.states);
     const int64_t now_mono_ns = monotonicNs();
     if (now_mono_ns < next_period_mono_ns) continue;
+    const int64_t period_real_ns = realtimeNs();  // this period's start, on the stamps' clock
     next_period_mono_ns += period_ns;
     if (next_period_mono_ns <= now_mono_ns) {  // a whole period late: no burst, restart
       ++counters.overruns;
@@ -548,7 +553,7 @@ int main(int argc, char** argv) {
                         toString(sent.right), toString(sent.left), driver.status().can.message);
     }
     state_pub.publish(toControllerStateMsg(out, now_real_ns));
-    publishLimitedCommand(cmd_out_pub, out);
+    publishLimitedCommand(cmd_out_pub, out, period_real_ns);
     diagnostics.update();
   }
   driver.sendVoltages(0.0, 0.0, false, realtimeNs());

@@ -200,38 +200,64 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
   stopAndWait();
 }
 
+/// The limiter's bound on cmd_vel_out, in integrated form: the largest
+/// sign·(v_j − v_i) − a·(t_j − t_i) − a·dt over every pair of periods i < j (≤ 0 when the limited
+/// command never changed faster than a [m/s²] in the direction `sign`). The stamps are the
+/// periods' starts; the limiter steps by the nominal period dt, and a period that starts late
+/// (by less than dt, or the schedule restarts) makes the next one start early by as much, hence
+/// the one a·dt. Messages the publisher's queue dropped do not matter: every pair is checked.
+double worstSlopeExcess(const std::vector<geometry_msgs::TwistStamped>& ref, double a, double dt,
+                        double sign) {
+  double worst = -std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < ref.size(); ++i) {
+    for (size_t j = i + 1; j < ref.size(); ++j) {
+      const double changed = sign * (ref[j].twist.linear.x - ref[i].twist.linear.x);
+      worst =
+          std::max(worst, changed - a * ((ref[j].header.stamp - ref[i].header.stamp).toSec() + dt));
+    }
+  }
+  return worst;
+}
+
 TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
-  double a_max = 0;
+  double a_max = 0, control_rate = 0;
   ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("linear/x/max_acceleration", a_max));
-  // The robot's true speed (ground truth, stamped with the simulation's time), not the odometry's
-  // twist: that is a measurement over a window of receive stamps, and a guest that stalls the
-  // simulator for a few ms between sampling the encoders and sending the frame puts 0.05 m/s of
-  // noise on it, which would be blamed on the limiter here (drive_constant_twist checks it).
+  ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("control_rate", control_rate));
+  // The limit is the limiter's: the limited command on cmd_vel_out, stamped with the start of
+  // its period. The true speed follows it through the PI, and inside a guest that stalls the
+  // simulator and the controller for tens of ms its slope can briefly exceed a_max by any
+  // amount; that is tracking, not limiting (drive_constant_twist and drive_square check it).
+  std::mutex m;
+  std::vector<geometry_msgs::TwistStamped> ref;
+  const ros::Subscriber out_sub = nh_.subscribe<geometry_msgs::TwistStamped>(
+      "cmd_vel_out", 1000,
+      [&](const geometry_msgs::TwistStamped::ConstPtr& o) {
+        std::lock_guard<std::mutex> l(m);
+        ref.push_back(*o);
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  ASSERT_TRUE(waitFor([&] { return out_sub.getNumPublishers() > 0; }, kUmlTimeout));
   truth_.record(true);
   command(0.5, 0.0);
-  ASSERT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.49; }, kUmlTimeout));
+  // Until the robot is at the command and the limited command has arrived at it (the ROS
+  // messages can reach this test after the robot gets there).
+  ASSERT_TRUE(waitFor(
+      [&] {
+        std::lock_guard<std::mutex> l(m);
+        return truth_.get().twist.twist.linear.x > 0.49 && !ref.empty() &&
+               std::abs(ref.back().twist.linear.x - 0.5) < 1e-9;
+      },
+      kUmlTimeout))
+      << "the limited command never reached the step's 0.5 m/s";
   const auto h = truth_.recorded();
   truth_.record(false);
-  // The limit in integrated form, so that the stamp jitter of single samples enters as a
-  // velocity tolerance and is not divided by a short interval: for every pair of samples
-  // i < j, v_j − v_i ≤ a_max·(t_j − t_i) + tolerance, where each of the two samples may be
-  // off by the twist tolerance (2 % of the final speed), so their difference by twice that.
-  const double kVelocityTol = 2 * kTwistTol * 0.5;  // [m/s]
-  double worst = -1e9;
-  for (size_t i = 0; i < h.size(); ++i) {
-    for (size_t j = i + 1; j < h.size(); ++j) {
-      const double gained = h[j].twist.twist.linear.x - h[i].twist.twist.linear.x;
-      worst = std::max(worst, gained - a_max * (h[j].header.stamp - h[i].header.stamp).toSec());
-    }
-  }
-  EXPECT_LE(worst, kVelocityTol) << "the speed rose faster than a_max allows";
-  if (worst > kVelocityTol) {
-    for (const auto& o : h) {
-      std::fprintf(stderr, "RAMP %.4f %.5f\n", (o.header.stamp - h.front().header.stamp).toSec(),
-                   o.twist.twist.linear.x);
-    }
-  }
-  // And the step was limited at all: 0.1 → 0.45 m/s took at least 0.35/a_max (minus jitter).
+  std::lock_guard<std::mutex> l(m);
+  ASSERT_GT(ref.size(), 10u);
+  constexpr double kRoundingTol = 1e-9;  // [m/s] the limiter's steps are exact up to rounding
+  const double worst = worstSlopeExcess(ref, a_max, 1.0 / control_rate, +1.0);
+  EXPECT_LE(worst, kRoundingTol) << "the limited command rose faster than a_max allows";
+  // And the robot followed a limited step: its true speed took at least 0.35/a_max (minus
+  // jitter) to go from 0.1 to 0.45 m/s.
   auto first_above = [&](double v) {
     for (const auto& o : h) {
       if (o.twist.twist.linear.x > v) return o.header.stamp;
@@ -445,10 +471,10 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   ASSERT_TRUE(
       waitFor([&] { return logged("reconfigured from", kAcceptedLine).size() == 1; }, kUmlTimeout));
   const ros::Time accepted = logged("reconfigured from", kAcceptedLine).front().header.stamp;
-  // cmd_vel_out: the periods stamped after that. A period that began before the set was
-  // published may still be stamped after it (the stamp is taken when the period publishes), so
-  // the first of them may show the old limit, the second must show the new one: the reference
-  // leaves 0.5 m/s, falling at a_max·dt per period (0.008 m/s at 100 Hz), never jumping to 0.3.
+  // cmd_vel_out: the periods stamped after that. The stamp is a period's start and the loop
+  // takes a new set just after it, so the first of them may show the old limit, the second
+  // must show the new one: the reference leaves 0.5 m/s, falling at a_max·dt per period
+  // (0.008 m/s at 100 Hz), never jumping to 0.3.
   ASSERT_TRUE(
       waitFor([&] { return std::abs(out.get().twist.linear.x - v_new) < 1e-9; }, kUmlTimeout));
   const auto recorded = out.recorded();
@@ -470,10 +496,8 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   RecordProperty("cmd_vel_out_follows_in_period", static_cast<int>(first_changed + 1));
   EXPECT_LE(first_changed, 1u) << "the new limit took more than two periods";
   constexpr double kRoundingTol = 1e-9;  // [m/s] the limiter's steps are exact up to rounding
-  for (size_t i = 1; i < after.size(); ++i) {
-    EXPECT_LE(after[i - 1].twist.linear.x - after[i].twist.linear.x, a_max * dt + kRoundingTol)
-        << "the reference jumped at " << i;
-  }
+  EXPECT_LE(worstSlopeExcess(after, a_max, dt, -1.0), kRoundingTol)
+      << "the reference fell faster than a_max allows (jumped to the new limit)";
 
   // The true speed settles at the new limit: every ground-truth sample within 2 % of 0.3 m/s
   // for 0.5 s of its stamps (a guest stall that starves the cmd_vel publisher past
