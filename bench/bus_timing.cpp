@@ -1,8 +1,9 @@
 // bench_bus_timing: timing of the running stack measured from the bus, with the kernel's
 // receive stamps of a raw SocketCAN socket of its own (issue #11 items 5 and 6). Modes:
 //   loop     the control loop's period: the stamps of one command identifier (0x200 + right
-//            node id), over --seconds; period p50/p99/max, the share within ±10 % of
-//            --period, and the bus load (every frame on the interface, per second).
+//            node id), over --seconds while it drives the robot in a circle through cmd_vel;
+//            period p50/p99/max, the share within ±10 % of --period, and the bus load
+//            (every frame on the interface, per second).
 //   latency  (a) cmd_vel publish → the first command frame computed from it: publishes cmd_vel
 //            at --rate, alternating between two speeds, and takes the first command frame
 //            after each publish whose voltage differs from the frame before it. This needs
@@ -122,6 +123,17 @@ bool receiveWithin(SocketCan& can, int64_t timeout_ns, CanFrame& frame, int64_t&
 int loopMode(const Options& o) {
   SocketCan can;
   if (!openSocket(can, o.interface, {})) return 1;
+  // The robot drives a circle meanwhile (0.3 m/s, 0.5 rad/s at 20 Hz): every node has work.
+  ros::NodeHandle nh;
+  ros::Publisher cmd_pub = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
+  ros::WallTimer drive = nh.createWallTimer(ros::WallDuration(0.05), [&](const ros::WallTimerEvent&) {
+    geometry_msgs::Twist t;
+    t.linear.x = 0.3;
+    t.angular.z = 0.5;
+    cmd_pub.publish(t);
+  });
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
   std::vector<double> periods_ms;
   uint64_t frames = 0;
   int64_t last = 0, first_any = 0, last_any = 0;
@@ -291,9 +303,9 @@ int main(int argc, char** argv) {
                  "[--samples 10000] [--rate 200]\n");
     return 2;
   }
-  if (o.mode == "loop") return loopMode(o);
   if (o.mode == "can_floor") return canFloorMode(o);
   ros::init(argc, argv, "bench_bus_timing_" + o.mode, ros::init_options::AnonymousName);
+  if (o.mode == "loop") return loopMode(o);
   if (o.mode == "latency") return latencyMode(o);
   if (o.mode == "ros_floor") return rosFloorMode(o);
   if (o.mode == "ros_floor_pub") return rosFloorPublisher(o);
