@@ -50,6 +50,8 @@ Phi_VMatrix Phi_V(const Eigen::Vector2d& V, const Eigen::Vector2d& V_dot);
 Phi_qMatrix Phi_q(double theta, const Eigen::Vector2d& V, const Eigen::Vector2d& V_dot);
 /// P = [M11 M12 M22 B11 B12 B22]ᵀ from M_V and B_V.
 Vector6d parameterVector(const Eigen::Matrix2d& M_V, const Eigen::Matrix2d& B_V);
+/// The name of P_j, j in 0..5: "M11", "M12", "M22", "B11", "B12", "B22".
+const char* parameterName(int j);
 
 /// Steady state of the state equation under constant E (V' = 0):
 /// V = B_V⁻¹·(ᵂT_V)ᵀ·ρ·K_W·E.

@@ -67,6 +67,11 @@ Vector6d parameterVector(const Eigen::Matrix2d& M, const Eigen::Matrix2d& B) {
   return P;
 }
 
+const char* parameterName(int j) {
+  static const char* const names[6] = {"M11", "M12", "M22", "B11", "B12", "B22"};
+  return j >= 0 && j < 6 ? names[j] : "?";
+}
+
 Eigen::Vector2d steadyStateTwist(const RobotParameters& p, const Eigen::Vector2d& E) {
   return B_V(p).ldlt().solve(tauVFromVoltage(p, E));
 }

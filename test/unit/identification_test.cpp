@@ -19,57 +19,15 @@
 #include "diff_drive_can/robot_dynamics.h"
 #include "diff_drive_can/savitzky_golay.h"
 #include "diff_drive_can/simulated_base.h"
+#include "simulated_recording.h"
 
 using namespace diff_drive_can;
+using namespace diff_drive_can::test;
 
 namespace {
 
 constexpr double kParameterTol = 0.02;  ///< the issue's 2 %, of P_j or of its scale s_j
 constexpr double kRunTime = 30.0;       ///< [s] the issue's 30 s excitation
-constexpr double kCountsPerRev = 2048;  ///< config/can.yaml, per motor revolution
-constexpr double kGrid = 1e-4;          ///< [s] simulation grid of the recorder
-constexpr int kCommandSteps = 100;      ///< 10 ms: base_controller's 100 Hz
-constexpr int kLatencySteps = 2;        ///< 0.2 ms from the command's stamp to the bridge
-constexpr int kFeedbackSteps = 50;      ///< 5 ms: motor_sim's 200 Hz feedback
-constexpr int kMaxJitterSteps = 3;      ///< sampling up to 0.3 ms late
-
-struct Recording {
-  std::vector<EncoderSample> encoders;
-  std::vector<VoltageSample> voltages;
-};
-
-/// Runs the simulated robot for `duration` under E(t) and records what the bag would hold;
-/// the first `settle` seconds are driven but not recorded.
-Recording record(const RobotParameters& truth, const std::function<Eigen::Vector2d(double)>& E_of_t,
-                 double duration, double settle = 0.0, int latency_steps = kLatencySteps) {
-  SimulatedBase sim(truth, kCountsPerRev);
-  std::mt19937 gen(7);
-  std::uniform_int_distribution<int> jitter(0, kMaxJitterSteps);
-  const std::array<BridgeMode, 2> drive{{BridgeMode::drive, BridgeMode::drive}};
-  Recording rec;
-  Eigen::Vector2d E_applied = Eigen::Vector2d::Zero(), E_pending = Eigen::Vector2d::Zero();
-  const long steps = std::lround((settle + duration) / kGrid);
-  long next_feedback = jitter(gen);
-  for (long i = 0; i <= steps; ++i) {
-    const double t = i * kGrid;
-    if (i % kCommandSteps == 0) {
-      E_pending = E_of_t(t);
-      if (t >= settle) rec.voltages.push_back({t - settle, E_pending});
-    }
-    if (i % kCommandSteps == latency_steps) E_applied = E_pending;
-    if (i == next_feedback) {
-      const auto ticks = sim.encoderTicks();
-      if (t >= settle) {
-        rec.encoders.push_back({t - settle, Eigen::Vector2d(ticks[0] / sim.ticksPerRadian(0),
-                                                            ticks[1] / sim.ticksPerRadian(1))});
-      }
-      next_feedback = (i / kFeedbackSteps + 1) * kFeedbackSteps + jitter(gen);
-    }
-    sim.step(drive, E_applied, kGrid);
-  }
-  return rec;
-}
-
 /// A robot whose wheels and motors differ: r_D ≠ r_E, unequal R, K, J, β (M12, B12 ≠ 0).
 RobotParameters asymmetricRobot() {
   RobotParameters p;
@@ -107,10 +65,9 @@ Recording excitedRun(const RobotParameters& truth) {
 void expectParameters(const Vector6d& P, const RobotParameters& truth) {
   const Vector6d P_true = parameterVector(M_V(truth), B_V(truth));
   const Vector6d s = parameterScale(M_V(truth), B_V(truth));
-  const char* names[6] = {"M11", "M12", "M22", "B11", "B12", "B22"};
   for (int j = 0; j < 6; ++j) {
     const double bound = kParameterTol * (std::abs(P_true(j)) > 1e-12 ? std::abs(P_true(j)) : s(j));
-    EXPECT_NEAR(P(j), P_true(j), bound) << names[j] << ": true " << P_true(j);
+    EXPECT_NEAR(P(j), P_true(j), bound) << parameterName(j) << ": true " << P_true(j);
   }
 }
 
