@@ -47,6 +47,7 @@ add_library(diff_drive_can_core
   src/core/identification.cpp
   src/core/measured_wheel_speeds.cpp
   src/core/odometry.cpp
+  src/core/online_identification.cpp
   src/core/parameter_check.cpp
   src/core/recursive_least_squares.cpp
   src/core/robot_constraints.cpp
@@ -135,7 +136,8 @@ if(CATKIN_ENABLE_TESTING)
   foreach(name
       base_control_loop_test can_dbc_test can_protocol_test dynamics_test efforts_test
       feedback_plausibility_test identification_test kinematics_test motor_driver_test
-      odometry_test parameter_check_test robot_constraints_test robot_parameters_test
+      odometry_test online_identification_test parameter_check_test robot_constraints_test
+      robot_parameters_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
