@@ -38,6 +38,7 @@
 #include "rostest_helpers.h"
 
 using diff_drive_can::CanFrame;
+using diff_drive_can::test::DiagnosticsWatch;
 using diff_drive_can::test::Latest;
 using diff_drive_can::test::Pose2;
 using diff_drive_can::test::poseOf;
@@ -220,47 +221,6 @@ bool interfaceDown(Bus& bus, double seconds, double& measured) {
                     protocol::frameId(protocol::FrameType::feedback, kRight), seconds, measured);
 }
 
-/// The level and message of a /diagnostics status whose name ends with `name`.
-struct DiagnosticsWatch {
-  std::mutex mutex;
-  std::vector<diagnostic_msgs::DiagnosticStatus> seen;
-  void add(const diagnostic_msgs::DiagnosticArray& a) {
-    std::lock_guard<std::mutex> l(mutex);
-    for (const auto& s : a.status) seen.push_back(s);
-  }
-  /// A status named *name with level ≥ level and `text` in its message, seen since clear().
-  bool sawLevel(const std::string& name, int level, const std::string& text = "") {
-    std::lock_guard<std::mutex> l(mutex);
-    for (const auto& s : seen) {
-      if (s.name.size() >= name.size() &&
-          s.name.compare(s.name.size() - name.size(), name.size(), name) == 0 && s.level >= level &&
-          s.message.find(text) != std::string::npos) {
-        return true;
-      }
-    }
-    return false;
-  }
-  /// The latest value of key in the latest status named *name; "" when none.
-  std::string value(const std::string& name, const std::string& key) {
-    std::lock_guard<std::mutex> l(mutex);
-    for (auto it = seen.rbegin(); it != seen.rend(); ++it) {
-      if (it->name.size() < name.size() ||
-          it->name.compare(it->name.size() - name.size(), name.size(), name) != 0) {
-        continue;
-      }
-      for (const auto& kv : it->values) {
-        if (kv.key == key) return kv.value;
-      }
-      return "";
-    }
-    return "";
-  }
-  void clear() {
-    std::lock_guard<std::mutex> l(mutex);
-    seen.clear();
-  }
-};
-
 class FaultTest : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -273,9 +233,7 @@ class FaultTest : public ::testing::Test {
     state_sub_ = nh_.subscribe<diff_drive_can::ControllerState>(
         "controller_state", 200,
         [this](const diff_drive_can::ControllerState::ConstPtr& m) { state_.set(*m); });
-    diag_sub_ = nh_.subscribe<diagnostic_msgs::DiagnosticArray>(
-        "/diagnostics", 100,
-        [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) { diagnostics_.add(*m); });
+    diag_sub_ = diagnostics_.subscribe(nh_);
     cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 10);
     spinner_.start();
     running_ = true;

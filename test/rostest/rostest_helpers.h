@@ -1,8 +1,10 @@
 // Helpers of the rostest nodes: waiting on conditions with deadlines (sized for
 // user-mode-linux, where each roscpp hand-off costs milliseconds), never fixed sleeps; planar
-// poses from nav_msgs/Odometry; the latest message of a topic, with an optional history.
+// poses from nav_msgs/Odometry; the latest message of a topic, with an optional history; the
+// /diagnostics statuses seen.
 #pragma once
 
+#include <diagnostic_msgs/DiagnosticArray.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
@@ -12,6 +14,7 @@
 #include <cstdio>
 #include <functional>
 #include <mutex>
+#include <string>
 #include <vector>
 
 namespace diff_drive_can {
@@ -48,6 +51,10 @@ struct Latest {
   uint64_t count = 0;
   std::vector<M> history;
   bool keep_history = false;
+  /// Subscribes `topic` into this; keep the subscriber.
+  ros::Subscriber subscribe(ros::NodeHandle& nh, const std::string& topic, uint32_t queue) {
+    return nh.subscribe<M>(topic, queue, [this](const typename M::ConstPtr& m) { set(*m); });
+  }
   void set(const M& m) {
     std::lock_guard<std::mutex> l(mutex);
     msg = m;
@@ -70,6 +77,66 @@ struct Latest {
   std::vector<M> recorded() {
     std::lock_guard<std::mutex> l(mutex);
     return history;
+  }
+};
+
+/// The level and message of a /diagnostics status whose name ends with `name`.
+struct DiagnosticsWatch {
+  std::mutex mutex;
+  std::vector<diagnostic_msgs::DiagnosticStatus> seen;
+  /// Subscribes /diagnostics into this watch; keep the subscriber.
+  ros::Subscriber subscribe(ros::NodeHandle& nh) {
+    return nh.subscribe<diagnostic_msgs::DiagnosticArray>(
+        "/diagnostics", 100,
+        [this](const diagnostic_msgs::DiagnosticArray::ConstPtr& m) { add(*m); });
+  }
+  void add(const diagnostic_msgs::DiagnosticArray& a) {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& s : a.status) seen.push_back(s);
+  }
+  /// A status named *name with level ≥ level and `text` in its message, seen since clear().
+  bool sawLevel(const std::string& name, int level, const std::string& text = "") {
+    std::lock_guard<std::mutex> l(mutex);
+    for (const auto& s : seen) {
+      if (endsWith(s.name, name) && s.level >= level && s.message.find(text) != std::string::npos) {
+        return true;
+      }
+    }
+    return false;
+  }
+  /// How many statuses named *name were seen since clear().
+  std::size_t count(const std::string& name) {
+    std::lock_guard<std::mutex> l(mutex);
+    std::size_t n = 0;
+    for (const auto& s : seen) n += endsWith(s.name, name) ? 1 : 0;
+    return n;
+  }
+  /// The latest status named *name, false when none.
+  bool latest(const std::string& name, diagnostic_msgs::DiagnosticStatus& out) {
+    std::lock_guard<std::mutex> l(mutex);
+    for (auto it = seen.rbegin(); it != seen.rend(); ++it) {
+      if (endsWith(it->name, name)) {
+        out = *it;
+        return true;
+      }
+    }
+    return false;
+  }
+  /// The latest value of key in the latest status named *name; "" when none.
+  std::string value(const std::string& name, const std::string& key) {
+    diagnostic_msgs::DiagnosticStatus s;
+    if (!latest(name, s)) return "";
+    for (const auto& kv : s.values) {
+      if (kv.key == key) return kv.value;
+    }
+    return "";
+  }
+  void clear() {
+    std::lock_guard<std::mutex> l(mutex);
+    seen.clear();
+  }
+  static bool endsWith(const std::string& s, const std::string& tail) {
+    return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
   }
 };
 
