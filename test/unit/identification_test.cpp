@@ -54,12 +54,6 @@ RobotParameters wrongPrior(RobotParameters p) {
   return p;
 }
 
-Recording excitedRun(const RobotParameters& truth) {
-  const VoltageExcitation excitation(ExcitationParameters(), truth);
-  return record(
-      truth, [&](double t) { return excitation.voltage(t); }, kRunTime);
-}
-
 /// |P_j − P_true,j| ≤ tol·P_true,j, or ≤ tol·s_j (s_j = √(M11·M22), √(B11·B22)) where the
 /// true value is 0 or smaller than that bound.
 void expectParameters(const Vector6d& P, const RobotParameters& truth) {
@@ -177,7 +171,7 @@ TEST(Identification, SymmetricRobotThirtySecondsWithinTwoPercent) {
   // M12 and B12 are 0 and must come out within 2 % of √(M11·M22) = 1.188 kg·m and
   // √(B11·B22) = 10.28 N·s.
   const RobotParameters truth;
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const IdentificationResult r =
       identify(rec.encoders, rec.voltages, wrongPrior(truth), IdentificationParameters());
   ASSERT_EQ(r.fit.status, IdentificationStatus::ok) << r.fit.message;
@@ -199,7 +193,7 @@ TEST(Identification, AsymmetricRobotAllSixWithinTwoPercent) {
   const Vector6d s = parameterScale(M_V(truth), B_V(truth));
   ASSERT_GT(std::abs(P_true(1)), 0.05 * s(1));
   ASSERT_GT(std::abs(P_true(4)), 0.05 * s(4));
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const IdentificationResult r =
       identify(rec.encoders, rec.voltages, wrongPrior(truth), IdentificationParameters());
   ASSERT_EQ(r.fit.status, IdentificationStatus::ok) << r.fit.message;
@@ -257,7 +251,7 @@ TEST(Identification, TrueModelReproducesTheMeasuredTwist) {
   // simulateValidation with the true M_V, B_V from the first measured V follows the encoder
   // twist (differences: quantisation, sampling jitter and the 0.2 ms command latency).
   const RobotParameters truth = asymmetricRobot();
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const auto samples =
       regressionSamples(rec.encoders, rec.voltages, truth, IdentificationParameters());
   const ValidationResult v = simulateValidation(M_V(truth), B_V(truth), voltageToTauV(truth),
@@ -288,8 +282,9 @@ TEST(RecursiveLeastSquares, ConvergesAndTracksAPayloadChange) {
   RobotParameters b = a;
   b.mass += 3.0;
   const IdentificationParameters ip;
-  const auto samples_a = regressionSamples(excitedRun(a).encoders, excitedRun(a).voltages, a, ip);
-  const Recording rec_b = excitedRun(b);
+  const auto samples_a =
+      regressionSamples(excitedRun(a, kRunTime).encoders, excitedRun(a, kRunTime).voltages, a, ip);
+  const Recording rec_b = excitedRun(b, kRunTime);
   const auto samples_b = regressionSamples(rec_b.encoders, rec_b.voltages, b, ip);
   const RobotParameters prior = wrongPrior(a);
   const Vector6d scale = parameterScale(M_V(prior), B_V(prior));
@@ -311,7 +306,7 @@ TEST(RecursiveLeastSquares, ConvergesAndTracksAPayloadChange) {
 TEST(Identification, YamlFragmentRoundTripsThroughTheLoader) {
   // identifiedYaml's numbers, read back by identifiedDynamics, are the fit's M_V and B_V.
   const RobotParameters truth = asymmetricRobot();
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const IdentificationResult r =
       identify(rec.encoders, rec.voltages, truth, IdentificationParameters());
   ASSERT_EQ(r.fit.status, IdentificationStatus::ok);

@@ -60,12 +60,6 @@ StreamResult stream(const Recording& rec, OnlineIdentification& online,
   return r;
 }
 
-Recording excitedRun(const RobotParameters& truth) {
-  const VoltageExcitation excitation(ExcitationParameters(), truth);
-  return record(
-      truth, [&](double t) { return excitation.voltage(t); }, kRunTime);
-}
-
 /// |P_j − P_true,j| ≤ kConvergenceTol·s_j (s of the true model), with the numbers printed.
 void expectConverged(const StreamResult& r, const RobotParameters& truth) {
   const Vector6d P_true = parameterVector(M_V(truth), B_V(truth));
@@ -84,7 +78,7 @@ class OnlineIdentificationTest : public ::testing::Test {
  protected:
   const RobotParameters truth_;  // config/robot.yaml
   const OnlineIdentificationParameters params_;
-  const Recording rec_ = excitedRun(truth_);
+  const Recording rec_ = excitedRun(truth_, kRunTime);
 };
 
 TEST_F(OnlineIdentificationTest, WithTheTrueModelItConvergesAndMatches) {
@@ -123,7 +117,7 @@ TEST(OnlineIdentification, WarmsUpUntilMinUpdatesEvenWhenFarOff) {
   OnlineIdentificationParameters params;
   params.min_updates = 1000;
   OnlineIdentification online(truth, 1.5 * M_V(truth), 0.5 * B_V(truth), params);
-  const StreamResult r = stream(excitedRun(truth), online, params);
+  const StreamResult r = stream(excitedRun(truth, kRunTime), online, params);
   EXPECT_EQ(r.before_min_updates.status, DriftStatus::warming_up);
   EXPECT_EQ(r.before_min_updates.updates + 1, 1000u);
   EXPECT_EQ(r.final_verdict.status, DriftStatus::drifted);

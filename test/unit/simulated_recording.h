@@ -1,7 +1,8 @@
 // The recorder of the identification tests: SimulatedBase (the seed's state equation, the
 // simulator motor_sim runs) with encoder quantisation, driven by voltages commanded at 100 Hz
 // (base_controller's rate) and applied 0.2 ms after their stamp, its encoder sampled at 200 Hz
-// (motor_sim's feedback) up to 0.3 ms late: what a bag of wheel_states and voltages holds.
+// (motor_sim's feedback) up to 0.3 ms late: what a bag of wheel_states and voltages holds;
+// excitedRun: that record under the bounded multi-sine of excitation.h.
 #pragma once
 
 #include <Eigen/Dense>
@@ -11,6 +12,7 @@
 #include <random>
 #include <vector>
 
+#include "diff_drive_can/excitation.h"
 #include "diff_drive_can/identification.h"
 #include "diff_drive_can/simulated_base.h"
 
@@ -60,6 +62,13 @@ inline Recording record(const RobotParameters& truth,
     sim.step(drive, E_applied, kGrid);
   }
   return rec;
+}
+
+/// `duration` of the bounded multi-sine (excitation.h, default parameters) designed on `truth`.
+inline Recording excitedRun(const RobotParameters& truth, double duration) {
+  const VoltageExcitation excitation(ExcitationParameters(), truth);
+  return record(
+      truth, [&](double t) { return excitation.voltage(t); }, duration);
 }
 
 }  // namespace test
