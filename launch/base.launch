@@ -10,6 +10,10 @@
   <arg name="tf_prefix" default=""/>
   <arg name="identified" default=""/>  <!-- a YAML file with the identified: block of `identify` -->
   <arg name="robot_state_publisher" default="true"/>
+  <!-- true: identify_online estimates M_V, B_V on the live wheel_states and controller_state and
+       WARNs on /diagnostics when they drift from the model in use (doc/identification.md,
+       "Online estimate") -->
+  <arg name="online_identification" default="false"/>
 
   <group ns="$(arg ns)">
     <param name="robot_description" textfile="$(arg urdf)"/>
@@ -27,6 +31,8 @@
       <param name="base_frame_id" value="$(arg tf_prefix)base_footprint"/>
       <param name="enable_odom_tf" value="$(arg enable_odom_tf)"/>
     </node>
+    <node if="$(arg online_identification)" pkg="diff_drive_can" type="identify_online"
+          name="identify_online" output="screen"/>
     <node if="$(arg robot_state_publisher)" pkg="robot_state_publisher" type="robot_state_publisher" name="robot_state_publisher">
       <param name="tf_prefix" value="$(arg tf_prefix)"/>
     </node>

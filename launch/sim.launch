@@ -9,6 +9,7 @@
   <arg name="identified" default=""/>  <!-- a YAML file with the identified: block of `identify` -->
   <arg name="ground_truth_tf" default="false"/>
   <arg name="robot_state_publisher" default="true"/>
+  <arg name="online_identification" default="false"/>  <!-- base.launch: identify_online -->
   <arg name="feedback_rate" default="200"/>
   <arg name="watchdog_timeout" default="0.05"/>
   <!-- true: motor_sim is restarted 1 s after it dies (a controller power cycle, for the fault
@@ -21,6 +22,7 @@
     <arg name="tf_prefix" value="$(arg tf_prefix)"/>
     <arg name="identified" value="$(arg identified)"/>
     <arg name="robot_state_publisher" value="$(arg robot_state_publisher)"/>
+    <arg name="online_identification" value="$(arg online_identification)"/>
   </include>
   <group ns="$(arg ns)">
     <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" output="screen" required="true"

@@ -510,8 +510,9 @@ def check_run_identification():
 
 
 def check_launch_arguments():
-    """identify.launch and base.launch identified:=FILE resolve with the documented arguments
-    (roslaunch --nodes: the launch files parse, every argument is known, the nodes are named)."""
+    """identify.launch, base.launch identified:=FILE and base/sim.launch online_identification:=true
+    resolve with the documented arguments (roslaunch --nodes: the launch files parse, every
+    argument is known, the nodes are named)."""
     rc, out = run("roslaunch --nodes diff_drive_can identify.launch sim:=true", timeout=COMMAND_S)
     assert rc == 0 and "/excite" in out, out
     rc, out = run("roslaunch --nodes diff_drive_can identify.launch can_interface:=can0 "
@@ -529,6 +530,12 @@ def check_launch_arguments():
         assert rc == 0 and "/base_controller" in out, out
     finally:
         shutil.rmtree(work, ignore_errors=True)
+    for launch in ("base", "sim"):  # online_identification:=true adds identify_online, only it
+        rc, out = run("roslaunch --nodes diff_drive_can %s.launch online_identification:=true"
+                      % launch, timeout=COMMAND_S)
+        assert rc == 0 and "/identify_online" in out, out
+        rc, out = run("roslaunch --nodes diff_drive_can %s.launch" % launch, timeout=COMMAND_S)
+        assert rc == 0 and "/identify_online" not in out, out
 
 
 def check_identify():
@@ -681,6 +688,8 @@ CHECKS = [
     (r"^(bash )?scripts/run_identification$", "run_identification"),
     (r"^(roslaunch diff_drive_can )?identify\.launch\b", "launch_arguments"),
     (r"^(roslaunch diff_drive_can )?base\.launch (\.\.\. )?identified:=", "launch_arguments"),
+    (r"^(roslaunch diff_drive_can )?(base|sim)\.launch online_identification:=true\b",
+     "launch_arguments"),
     (r"^(rosrun diff_drive_can )?identify --", "identify"),
     (r"^_build/ws/devel/lib/diff_drive_can/identification_benchmark$", "identification_benchmark"),
     (r"^(ANCHOR_SRC=\S+ )?scripts/bench( --no-setup| --quick| --out \S+)*$", "bench"),
