@@ -159,7 +159,7 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(loop_reconfigure_test diff_drive_can_ros gtest_main)
   # Rostests on vcan: test/rostest/<name>.test, with gtest nodes test/rostest/<name>_node.cpp.
   find_package(rostest REQUIRED)
-  foreach(name can_bus drive fault node_config timeout_disabled two_robots)
+  foreach(name can_bus drive fault identify_online node_config timeout_disabled two_robots)
     catkin_add_executable_with_gtest(${name}_node test/rostest/${name}_node.cpp EXCLUDE_FROM_ALL)
     add_dependencies(${name}_node ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
     target_link_libraries(${name}_node diff_drive_can_ros)
@@ -172,7 +172,8 @@ if(CATKIN_ENABLE_TESTING)
       drive_nan_command drive_odometry_tf drive_reconfigure drive_reset_odometry drive_square
       drive_wheel_setpoints fault_bus_off fault_controller_restart fault_foreign_commands
       fault_forged_tick_jump fault_interface_down fault_malformed_feedback fault_random_frames
-      fault_replayed_feedback fault_silent_controller fault_unrelated_flood node_config
+      fault_replayed_feedback fault_silent_controller fault_unrelated_flood
+      identify_online_drifted node_config
       startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
     add_rostest(test/rostest/${name}.test)
   endforeach()
