@@ -19,57 +19,15 @@
 #include "diff_drive_can/robot_dynamics.h"
 #include "diff_drive_can/savitzky_golay.h"
 #include "diff_drive_can/simulated_base.h"
+#include "simulated_recording.h"
 
 using namespace diff_drive_can;
+using namespace diff_drive_can::test;
 
 namespace {
 
 constexpr double kParameterTol = 0.02;  ///< the issue's 2 %, of P_j or of its scale s_j
 constexpr double kRunTime = 30.0;       ///< [s] the issue's 30 s excitation
-constexpr double kCountsPerRev = 2048;  ///< config/can.yaml, per motor revolution
-constexpr double kGrid = 1e-4;          ///< [s] simulation grid of the recorder
-constexpr int kCommandSteps = 100;      ///< 10 ms: base_controller's 100 Hz
-constexpr int kLatencySteps = 2;        ///< 0.2 ms from the command's stamp to the bridge
-constexpr int kFeedbackSteps = 50;      ///< 5 ms: motor_sim's 200 Hz feedback
-constexpr int kMaxJitterSteps = 3;      ///< sampling up to 0.3 ms late
-
-struct Recording {
-  std::vector<EncoderSample> encoders;
-  std::vector<VoltageSample> voltages;
-};
-
-/// Runs the simulated robot for `duration` under E(t) and records what the bag would hold;
-/// the first `settle` seconds are driven but not recorded.
-Recording record(const RobotParameters& truth, const std::function<Eigen::Vector2d(double)>& E_of_t,
-                 double duration, double settle = 0.0, int latency_steps = kLatencySteps) {
-  SimulatedBase sim(truth, kCountsPerRev);
-  std::mt19937 gen(7);
-  std::uniform_int_distribution<int> jitter(0, kMaxJitterSteps);
-  const std::array<BridgeMode, 2> drive{{BridgeMode::drive, BridgeMode::drive}};
-  Recording rec;
-  Eigen::Vector2d E_applied = Eigen::Vector2d::Zero(), E_pending = Eigen::Vector2d::Zero();
-  const long steps = std::lround((settle + duration) / kGrid);
-  long next_feedback = jitter(gen);
-  for (long i = 0; i <= steps; ++i) {
-    const double t = i * kGrid;
-    if (i % kCommandSteps == 0) {
-      E_pending = E_of_t(t);
-      if (t >= settle) rec.voltages.push_back({t - settle, E_pending});
-    }
-    if (i % kCommandSteps == latency_steps) E_applied = E_pending;
-    if (i == next_feedback) {
-      const auto ticks = sim.encoderTicks();
-      if (t >= settle) {
-        rec.encoders.push_back({t - settle, Eigen::Vector2d(ticks[0] / sim.ticksPerRadian(0),
-                                                            ticks[1] / sim.ticksPerRadian(1))});
-      }
-      next_feedback = (i / kFeedbackSteps + 1) * kFeedbackSteps + jitter(gen);
-    }
-    sim.step(drive, E_applied, kGrid);
-  }
-  return rec;
-}
-
 /// A robot whose wheels and motors differ: r_D ≠ r_E, unequal R, K, J, β (M12, B12 ≠ 0).
 RobotParameters asymmetricRobot() {
   RobotParameters p;
@@ -96,21 +54,14 @@ RobotParameters wrongPrior(RobotParameters p) {
   return p;
 }
 
-Recording excitedRun(const RobotParameters& truth) {
-  const VoltageExcitation excitation(ExcitationParameters(), truth);
-  return record(
-      truth, [&](double t) { return excitation.voltage(t); }, kRunTime);
-}
-
 /// |P_j − P_true,j| ≤ tol·P_true,j, or ≤ tol·s_j (s_j = √(M11·M22), √(B11·B22)) where the
 /// true value is 0 or smaller than that bound.
 void expectParameters(const Vector6d& P, const RobotParameters& truth) {
   const Vector6d P_true = parameterVector(M_V(truth), B_V(truth));
   const Vector6d s = parameterScale(M_V(truth), B_V(truth));
-  const char* names[6] = {"M11", "M12", "M22", "B11", "B12", "B22"};
   for (int j = 0; j < 6; ++j) {
     const double bound = kParameterTol * (std::abs(P_true(j)) > 1e-12 ? std::abs(P_true(j)) : s(j));
-    EXPECT_NEAR(P(j), P_true(j), bound) << names[j] << ": true " << P_true(j);
+    EXPECT_NEAR(P(j), P_true(j), bound) << parameterName(j) << ": true " << P_true(j);
   }
 }
 
@@ -220,7 +171,7 @@ TEST(Identification, SymmetricRobotThirtySecondsWithinTwoPercent) {
   // M12 and B12 are 0 and must come out within 2 % of √(M11·M22) = 1.188 kg·m and
   // √(B11·B22) = 10.28 N·s.
   const RobotParameters truth;
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const IdentificationResult r =
       identify(rec.encoders, rec.voltages, wrongPrior(truth), IdentificationParameters());
   ASSERT_EQ(r.fit.status, IdentificationStatus::ok) << r.fit.message;
@@ -242,7 +193,7 @@ TEST(Identification, AsymmetricRobotAllSixWithinTwoPercent) {
   const Vector6d s = parameterScale(M_V(truth), B_V(truth));
   ASSERT_GT(std::abs(P_true(1)), 0.05 * s(1));
   ASSERT_GT(std::abs(P_true(4)), 0.05 * s(4));
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const IdentificationResult r =
       identify(rec.encoders, rec.voltages, wrongPrior(truth), IdentificationParameters());
   ASSERT_EQ(r.fit.status, IdentificationStatus::ok) << r.fit.message;
@@ -300,7 +251,7 @@ TEST(Identification, TrueModelReproducesTheMeasuredTwist) {
   // simulateValidation with the true M_V, B_V from the first measured V follows the encoder
   // twist (differences: quantisation, sampling jitter and the 0.2 ms command latency).
   const RobotParameters truth = asymmetricRobot();
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const auto samples =
       regressionSamples(rec.encoders, rec.voltages, truth, IdentificationParameters());
   const ValidationResult v = simulateValidation(M_V(truth), B_V(truth), voltageToTauV(truth),
@@ -331,8 +282,9 @@ TEST(RecursiveLeastSquares, ConvergesAndTracksAPayloadChange) {
   RobotParameters b = a;
   b.mass += 3.0;
   const IdentificationParameters ip;
-  const auto samples_a = regressionSamples(excitedRun(a).encoders, excitedRun(a).voltages, a, ip);
-  const Recording rec_b = excitedRun(b);
+  const auto samples_a =
+      regressionSamples(excitedRun(a, kRunTime).encoders, excitedRun(a, kRunTime).voltages, a, ip);
+  const Recording rec_b = excitedRun(b, kRunTime);
   const auto samples_b = regressionSamples(rec_b.encoders, rec_b.voltages, b, ip);
   const RobotParameters prior = wrongPrior(a);
   const Vector6d scale = parameterScale(M_V(prior), B_V(prior));
@@ -354,7 +306,7 @@ TEST(RecursiveLeastSquares, ConvergesAndTracksAPayloadChange) {
 TEST(Identification, YamlFragmentRoundTripsThroughTheLoader) {
   // identifiedYaml's numbers, read back by identifiedDynamics, are the fit's M_V and B_V.
   const RobotParameters truth = asymmetricRobot();
-  const Recording rec = excitedRun(truth);
+  const Recording rec = excitedRun(truth, kRunTime);
   const IdentificationResult r =
       identify(rec.encoders, rec.voltages, truth, IdentificationParameters());
   ASSERT_EQ(r.fit.status, IdentificationStatus::ok);
