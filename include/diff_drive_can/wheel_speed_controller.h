@@ -24,6 +24,9 @@ struct WheelSpeedControllerParameters {
   double kp = 0.5;         ///< proportional gain k_p [V·s/rad], ≥ 0
   double ki = 5.0;         ///< integral gain k_i [V/rad], ≥ 0
   bool open_loop = false;  ///< feed-forward only: E = sat(E_ff), integrators held at 0
+  /// false: PI only, the feed-forward term is dropped: E = sat(k_p·e + k_i·∫e dt), E_ff = 0
+  /// (for comparison with the same gains, bench/tracking.cpp). Not together with open_loop.
+  bool feed_forward = true;
 
   /// One message per invalid parameter ("wheel_speed_controller/kp = -1 must be >= 0").
   std::vector<std::string> validate(const std::string& prefix = "wheel_speed_controller/") const;
@@ -40,7 +43,7 @@ enum class WheelSpeedControllerStatus {
 /// Everything one period computed; index 0 = right wheel (D), 1 = left wheel (E).
 struct WheelSpeedControllerOutput {
   Eigen::Vector2d W_ref = Eigen::Vector2d::Zero();       ///< ᵂT_V·V_ref [rad/s]
-  Eigen::Vector2d E_ff = Eigen::Vector2d::Zero();        ///< feed-forward voltage [V]
+  Eigen::Vector2d E_ff = Eigen::Vector2d::Zero();        ///< feed-forward voltage [V] (0: off)
   Eigen::Vector2d error = Eigen::Vector2d::Zero();       ///< e = W_ref − W_meas [rad/s]
   Eigen::Vector2d integrator = Eigen::Vector2d::Zero();  ///< k_i·∫e dt after this period [V]
   Eigen::Vector2d E = Eigen::Vector2d::Zero();           ///< saturated command [V]

@@ -21,6 +21,8 @@ std::vector<std::string> WheelSpeedControllerParameters::validate(const std::str
   ParameterCheck c(prefix);
   c.nonNegative("kp", kp);
   c.nonNegative("ki", ki);
+  c.require("feed_forward", feed_forward ? "true" : "false", feed_forward || !open_loop,
+            "true with open_loop = true (neither feed-forward nor PI: E = 0)");
   return c.errors();
 }
 
@@ -57,7 +59,7 @@ WheelSpeedControllerOutput WheelSpeedController::update(const Eigen::Vector2d& V
   const bool integrate = dt > 0.0 && std::isfinite(dt) && !params_.open_loop;
   if (!(dt > 0.0) || !std::isfinite(dt)) out.status = WheelSpeedControllerStatus::kInvalidPeriod;
   out.W_ref = wheelReference(V_ref);
-  out.E_ff = feedForward(V_ref, V_dot_ref);
+  if (params_.feed_forward) out.E_ff = feedForward(V_ref, V_dot_ref);
   const double E_max = voltage_limit_;
   for (int i = 0; i < 2; ++i) {
     out.feedback_valid[i] = std::isfinite(W_meas(i));

@@ -68,6 +68,14 @@ TEST(WheelSpeedControllerParameters, ValidateNamesTheOffendingParameter) {
   e = g.validate("base/");
   ASSERT_EQ(e.size(), 1u);
   EXPECT_EQ(e[0], "base/ki = nan must be finite");
+  g = gains();
+  g.open_loop = true;
+  g.feed_forward = false;
+  e = g.validate();
+  ASSERT_EQ(e.size(), 1u);
+  EXPECT_EQ(e[0],
+            "wheel_speed_controller/feed_forward = false must be true with open_loop = true "
+            "(neither feed-forward nor PI: E = 0)");
 }
 
 TEST(WheelSpeedController, WheelReferenceByHand) {
@@ -277,6 +285,20 @@ TEST(WheelSpeedController, OpenLoopIsFeedForwardOnly) {
   EXPECT_TRUE(out.E.isApprox(ctl.feedForward(V, V_dot), 1e-12));
   EXPECT_EQ(out.integrator, Eigen::Vector2d::Zero());
   EXPECT_TRUE(out.error.isApprox(ctl.wheelReference(V)));  // still reported
+}
+
+TEST(WheelSpeedController, WithoutFeedForwardIsThePIAlone) {
+  // V = (0.4, 0.2), V' = (0.5, 0), W_meas = 0: e = W_ref = ᵂT_V·V; after one period of 0.01 s
+  // E = k_p·e + k_i·e·dt = (0.5 + 5·0.01)·e = 0.55·e, E_ff reported as 0.
+  WheelSpeedControllerParameters g = gains();
+  g.feed_forward = false;
+  WheelSpeedController ctl(nominal(), g);
+  const Eigen::Vector2d V(0.4, 0.2), V_dot(0.5, 0.0);
+  const auto out = ctl.update(V, V_dot, Eigen::Vector2d::Zero(), kDt);
+  const Eigen::Vector2d e = ctl.wheelReference(V);
+  EXPECT_EQ(out.E_ff, Eigen::Vector2d::Zero());
+  EXPECT_TRUE(out.E.isApprox(0.55 * e, 1e-12));
+  EXPECT_TRUE(out.integrator.isApprox(0.05 * e, 1e-12));
 }
 
 TEST(WheelSpeedController, InvalidInputsAreContained) {
