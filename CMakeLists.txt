@@ -38,6 +38,7 @@ add_library(diff_drive_can_core
   src/core/base_control_loop.cpp
   src/core/can_frame_text.cpp
   src/core/can_protocol.cpp
+  src/core/closed_loop_simulation.cpp
   src/core/dc_motor.cpp
   src/core/diff_drive_kinematics.cpp
   src/core/efforts.cpp
@@ -133,7 +134,8 @@ catkin_install_python(PROGRAMS
 if(CATKIN_ENABLE_TESTING)
   # Unit tests of the core, its loaders and the CAN layer: test/unit/<name>.cpp → gtest <name>.
   foreach(name
-      base_control_loop_test can_dbc_test can_protocol_test dynamics_test efforts_test
+      base_control_loop_test can_dbc_test can_protocol_test closed_loop_simulation_test
+      dynamics_test efforts_test
       feedback_plausibility_test identification_test kinematics_test motor_driver_test
       odometry_test parameter_check_test robot_constraints_test robot_parameters_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
@@ -145,6 +147,9 @@ if(CATKIN_ENABLE_TESTING)
                           diff_drive_can_core gtest_main)
     target_compile_definitions(${name} PRIVATE PACKAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
+  # The shipped config/base_controller.yaml and can.yaml are read with yaml-cpp directly.
+  target_include_directories(closed_loop_simulation_test PRIVATE ${YAML_CPP_INCLUDE_DIRS})
+  target_link_libraries(closed_loop_simulation_test ${YAML_CPP_LIBRARIES})
   # The URDF's inertials are read with urdfdom directly (the loader reads only the geometry).
   target_include_directories(urdf_inertials_test PRIVATE ${urdfdom_INCLUDE_DIRS})
   target_link_libraries(urdf_inertials_test ${urdfdom_LIBRARIES})

@@ -1,6 +1,7 @@
 // identification_benchmark: closing the loop on the simulated robot, ROS-free. The base
-// controller's loop (TwistLimiter → WheelSpeedController → SimulatedBase at 100 Hz; W_meas from
-// quantised encoder counts over 20 ms, its lag predicted as base_controller does) drives a 15 s
+// controller's loop (ClosedLoopSimulation: BaseControlLoop at 100 Hz on SimulatedBase behind two
+// SimulatedMotorControllers; W_meas from quantised encoder counts at 200 Hz over 20 ms, its lag
+// predicted as base_controller does) drives a 15 s
 // test profile three times: with robot.yaml's own M_V, B_V (the simulated robot's true model),
 // with M_V 50 % too large and B_V 50 % too small, and with the M_V, B_V that identify() finds
 // from a 40 s multi-sine run of the same robot (excited and scaled with a robot.yaml whose body
@@ -12,23 +13,17 @@
 #include <cstdio>
 #include <vector>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
+#include "diff_drive_can/closed_loop_simulation.h"
 #include "diff_drive_can/excitation.h"
 #include "diff_drive_can/identification.h"
 #include "diff_drive_can/robot_dynamics.h"
 #include "diff_drive_can/simulated_base.h"
-#include "diff_drive_can/speed_limiter.h"
-#include "diff_drive_can/wheel_speed_controller.h"
 
 using namespace diff_drive_can;
 
 namespace {
 
-constexpr double kCountsPerRev = 2048;  // config/can.yaml
-constexpr double kModelStep = 1e-3;     // [s] motor_sim's inner rate
-constexpr int kStepsPerPeriod = 10;     // 100 Hz control (config/base_controller.yaml)
-constexpr int kWindowPeriods = 2;       // measured_velocity_window 0.02 s
-constexpr double kProfileStep = 1.5;    // [s] per target of the test profile
+constexpr double kProfileStep = 1.5;  // [s] per target of the test profile
 const std::array<Eigen::Vector2d, 10> kProfile{{{0.5, 0.0},
                                                 {0.5, 1.5},
                                                 {-0.3, 0.0},
@@ -40,58 +35,24 @@ const std::array<Eigen::Vector2d, 10> kProfile{{{0.5, 0.0},
                                                 {0.4, -1.5},
                                                 {0.0, 0.0}}};
 
-TwistLimiterParameters baseControllerLimits() {  // config/base_controller.yaml
-  TwistLimiterParameters l;
-  l.linear.has_velocity_limits = l.angular.has_velocity_limits = true;
-  l.linear.has_acceleration_limits = l.angular.has_acceleration_limits = true;
-  l.linear.max_velocity = 0.6;
-  l.linear.min_velocity = -0.6;
-  l.linear.max_acceleration = 0.8;
-  l.linear.min_acceleration = -0.8;
-  l.angular.max_velocity = 2.0;
-  l.angular.min_velocity = -2.0;
-  l.angular.max_acceleration = 3.0;
-  l.angular.min_acceleration = -3.0;
-  l.preserve_turning_radius = true;
-  return l;
-}
-
 struct Tracking {
   double rms = 0, max = 0;  ///< |W_ref − W| over both wheels [rad/s]
 };
 
 Tracking track(const RobotParameters& truth, const Eigen::Matrix2d& M, const Eigen::Matrix2d& B,
                bool open_loop) {
-  SimulatedBase sim(truth, kCountsPerRev);
-  WheelSpeedControllerParameters pi;
-  pi.open_loop = open_loop;
-  WheelSpeedController controller(truth, pi);
-  controller.setDynamics(M, B);
-  TwistLimiter limiter(baseControllerLimits());
-  const std::array<BridgeMode, 2> drive{{BridgeMode::drive, BridgeMode::drive}};
-  const Eigen::Matrix2d T_wv = T_WV(truth.geometry);
-  const double dt = kStepsPerPeriod * kModelStep;
-  std::vector<Eigen::Vector2d> phi;  // encoder angles at each period
+  BaseControlLoopParameters loop = baseControllerYamlParameters();
+  loop.controller.open_loop = open_loop;
+  ClosedLoopSimulation sim(truth, truth, loop);
+  sim.setDynamics(M, B);
   Tracking t;
   double sum = 0;
   long n = 0;
-  const long periods = std::lround(kProfile.size() * kProfileStep / dt);
+  const long periods = std::lround(kProfile.size() * kProfileStep / sim.controlPeriod());
   for (long k = 0; k < periods; ++k) {
-    const auto ticks = sim.encoderTicks();
-    phi.emplace_back(ticks[0] / sim.ticksPerRadian(0), ticks[1] / sim.ticksPerRadian(1));
-    // The window mean lags by half the window: predicted with V'_ref, as base_controller does.
-    const double window = kWindowPeriods * dt;
-    const Eigen::Vector2d W_meas =
-        phi.size() > kWindowPeriods
-            ? Eigen::Vector2d((phi.back() - phi[phi.size() - 1 - kWindowPeriods]) / window +
-                              T_wv * limiter.acceleration() * (0.5 * window))
-            : Eigen::Vector2d::Zero();
-    const Eigen::Vector2d V_ref =
-        limiter.limit(kProfile[static_cast<std::size_t>(k * dt / kProfileStep)], dt);
-    const WheelSpeedControllerOutput out =
-        controller.update(V_ref, limiter.acceleration(), W_meas, dt);
-    for (int i = 0; i < kStepsPerPeriod; ++i) sim.step(drive, out.E, kModelStep);
-    const Eigen::Vector2d e = out.W_ref - sim.wheelSpeeds();
+    const ClosedLoopSample s =
+        sim.step(kProfile[static_cast<std::size_t>(sim.time() / kProfileStep)]);
+    const Eigen::Vector2d e = s.W_ref - s.W;
     sum += e.squaredNorm();
     n += 2;
     t.max = std::max(t.max, e.cwiseAbs().maxCoeff());
@@ -103,22 +64,26 @@ Tracking track(const RobotParameters& truth, const Eigen::Matrix2d& M, const Eig
 /// 40 s of the multi-sine, recorded as motor_sim delivers it (see identification_test.cpp).
 void excite(const RobotParameters& truth, const RobotParameters& design_model,
             std::vector<EncoderSample>& encoders, std::vector<VoltageSample>& voltages) {
+  const ClosedLoopSimulationParameters rates;        // motor_sim's and base_controller's
+  const double model_step = 1.0 / rates.inner_rate;  // [s]
+  const long steps_per_period = std::lround(rates.inner_rate / rates.control_rate);     // 10
+  const long steps_per_feedback = std::lround(rates.inner_rate / rates.feedback_rate);  // 5
   const VoltageExcitation excitation(ExcitationParameters(), design_model);
-  SimulatedBase sim(truth, kCountsPerRev);
+  SimulatedBase sim(truth, rates.encoder_counts_per_rev);
   const std::array<BridgeMode, 2> drive{{BridgeMode::drive, BridgeMode::drive}};
   Eigen::Vector2d E = Eigen::Vector2d::Zero();
-  for (long i = 0; i * kModelStep < 40.0; ++i) {
-    const double t = i * kModelStep;
-    if (i % kStepsPerPeriod == 0) {
+  for (long i = 0; i * model_step < 40.0; ++i) {
+    const double t = i * model_step;
+    if (i % steps_per_period == 0) {
       E = excitation.voltage(t);
       voltages.push_back({t, E});
     }
-    if (i % 5 == 0) {  // 200 Hz feedback
+    if (i % steps_per_feedback == 0) {
       const auto ticks = sim.encoderTicks();
       encoders.push_back(
           {t, Eigen::Vector2d(ticks[0] / sim.ticksPerRadian(0), ticks[1] / sim.ticksPerRadian(1))});
     }
-    sim.step(drive, E, kModelStep);
+    sim.step(drive, E, model_step);
   }
 }
 
