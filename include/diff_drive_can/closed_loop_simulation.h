@@ -58,8 +58,8 @@ struct ClosedLoopSample {
   Eigen::Vector2d W_ref = Eigen::Vector2d::Zero();   ///< ᵂT_V·V_ref [rad/s]
   Eigen::Vector2d W_meas = Eigen::Vector2d::Zero();  ///< Ŵ_meas the loop used [rad/s]
   Eigen::Vector2d E = Eigen::Vector2d::Zero();       ///< voltages sent [V]
-  /// True wheel speeds one period later, when the next command replaces this one [rad/s]:
-  /// what W_ref asked for, W_ref − W the tracking error.
+  /// True wheel speeds at t [rad/s]: W_ref − W is the error e = W_ref − Ŵ_meas the PI works
+  /// on, with the true speed in place of the measured one (the tracking error).
   Eigen::Vector2d W = Eigen::Vector2d::Zero();
   BaseControlState state = BaseControlState::offline;
 };

@@ -123,6 +123,7 @@ ClosedLoopSample ClosedLoopSimulation::step(const Eigen::Vector2d& V_target) {
   sample.W_meas = out.W_meas;
   sample.E = out.E;
   sample.state = out.state;
+  sample.W = base_.wheelSpeeds();
   for (int64_t k = 0; k < steps_per_control_; ++k) {
     std::array<BridgeMode, 2> mode;
     Eigen::Vector2d E;
@@ -136,7 +137,6 @@ ClosedLoopSample ClosedLoopSimulation::step(const Eigen::Vector2d& V_target) {
     now_ns_ = steps_ * step_ns_;
     if (steps_ % steps_per_feedback_ == 0) sampleFeedback(false);
   }
-  sample.W = base_.wheelSpeeds();
   return sample;
 }
 

@@ -1,12 +1,12 @@
 // identification_benchmark: closing the loop on the simulated robot, ROS-free. The base
 // controller's loop (ClosedLoopSimulation: BaseControlLoop at 100 Hz on SimulatedBase behind two
 // SimulatedMotorControllers; W_meas from quantised encoder counts at 200 Hz over 20 ms, its lag
-// predicted as base_controller does) drives a 15 s
-// test profile three times: with robot.yaml's own M_V, B_V (the simulated robot's true model),
-// with M_V 50 % too large and B_V 50 % too small, and with the M_V, B_V that identify() finds
-// from a 40 s multi-sine run of the same robot (excited and scaled with a robot.yaml whose body
-// values are 50 % off). Prints the wheel-speed tracking error of each, with the PI on and
-// feed-forward only.
+// predicted as base_controller does) drives a 15 s test profile three times: with robot.yaml's
+// own M_V, B_V (the simulated robot's true model), with M_V 50 % too large and B_V 50 % too
+// small, and with the M_V, B_V that identify() finds from a 40 s multi-sine run of the same robot
+// (excited and scaled with a robot.yaml whose body values are 50 % off). Prints the wheel-speed
+// tracking error of each (W_ref − W at the control instants), with the PI on and feed-forward
+// only.
 // Usage: identification_benchmark [robot.yaml]
 #include <array>
 #include <cmath>
@@ -121,8 +121,10 @@ int main(int argc, char** argv) {
       "%.5f)\n\n",
       r.fit.P(0), r.fit.P(1), r.fit.P(2), r.fit.P(3), r.fit.P(4), r.fit.P(5),
       r.fit.condition_number, r.validation.fit.r_squared(0), r.validation.fit.r_squared(1));
-  std::printf("wheel-speed tracking error |W_ref - W| over the %.0f s profile [rad/s]\n",
-              kProfile.size() * kProfileStep);
+  std::printf(
+      "wheel-speed tracking error |W_ref - W| at the control instants over the %.0f s profile "
+      "[rad/s]\n",
+      kProfile.size() * kProfileStep);
   std::printf("  %-30s %12s %12s %14s %14s\n", "feed-forward model", "PI: RMS", "PI: max",
               "ff only: RMS", "ff only: max");
   const struct {
