@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Writes doc/BENCHMARKS.md (and doc/bench/*.png) from one scripts/bench run.
 
-Inputs: the Google Benchmark JSON of bench_core (medians of the repetitions), and the JSON that
-bench_odometry_accuracy and bench_twist_lag print. Every number in the report comes from these
+Inputs: the Google Benchmark JSON of bench_core (medians of the repetitions), the JSON that
+bench_odometry_accuracy and bench_twist_lag print, and the JSON and CSV bench_tracking writes. Every number in the report comes from these
 files; the machine (CPU model from /proc/cpuinfo), the build, the date and the command are
 stated with every table. Prints the core costs (one line each) on stdout.
 """
@@ -286,11 +286,133 @@ def plot_step(tw, out_dir):
     return "bench/twist_step.png"
 
 
+TRACKING_MODES = ["feed-forward + PI", "PI only", "feed-forward only"]
+TRACKING_STYLES = {  # reference black, the shipped mode on top
+    "feed-forward + PI": {"lw": 1.6, "zorder": 4},
+    "PI only": {"lw": 1.2, "zorder": 3},
+    "feed-forward only": {"lw": 1.2, "ls": "--", "zorder": 2},
+}
+
+
+def tracking_section(rep, tr, csv_path, out_dir):
+    rows = tr["rows"]
+    ch, sq = tr["chirp"], tr["square"]
+    durations = {r["signal"]: r["duration_s"] for r in rows}
+    rep.add("## Tracking: feed-forward vs PI", "",
+            "The base controller's loop (`BaseControlLoop`: limiter, feed-forward, PI) on motor_sim's "
+            "robot (`%s`: `SimulatedBase` at 1 kHz behind two `SimulatedMotorController`s, commands "
+            "through the 1 mV frames, %g-count encoders sampled at 200 Hz, the 20 ms measurement "
+            "window with its lag predicted), at 100 Hz, with config/base_controller.yaml's limits "
+            "and gains (k_p = %g V·s/rad, k_i = %g V/rad) in all three modes: *feed-forward + PI* "
+            "as shipped, *PI only* (`feed_forward: false`, E = sat(k_p·e + k_i·∫e dt)) and "
+            "*feed-forward only* (`open_loop: true`, E = sat(E_ff)); E_ff uses the simulated "
+            "robot's own M_V, B_V. *Chirp*: v and ω = A·sin(2π(f₀t + (f₁ − f₀)t²/2T)), %g → %g Hz "
+            "over %g s, A = %g m/s and %g rad/s, reduced above the frequency where A·2πf would "
+            "pass %g of the acceleration limit (the limiter passes the chirp unchanged). "
+            "*Square*: ±(%g m/s, %g rad/s), period %g s, %g s; the limiter ramps each edge. "
+            "Error per wheel: W_ref − W at each control instant, the reference the loop steers to "
+            "against the true wheel speed (the PI's e = W_ref − Ŵ_meas with the true speed), over "
+            "the whole run. `bench/tracking.cpp`, `closed_loop_simulation.h`."
+            % (tr["robot"].split("/")[-1] if "/" in tr["robot"] else tr["robot"],
+               tr["counts_per_wheel_rev"], tr["kp"],
+               tr["ki"], ch["f0_hz"], ch["f1_hz"], durations.get("chirp", 0), ch["v"],
+               ch["omega"], ch["accel_margin"], sq["v"], sq["omega"], sq["period_s"],
+               durations.get("square", 0)), "",
+            "Simulated time: the run is deterministic and its numbers do not depend on the "
+            "machine or its load (in the vcan guest the wall-clock timing would measure the "
+            "guest, not the controller); the machine line below is where it ran.", "")
+    table, met = [], True
+    for r in rows:
+        ratio = r["ratio_to_ff_pi"]
+        if r["mode"] == "PI only":
+            ok = min(ratio) >= tr["target_ratio"]
+            met = met and ok
+            target = ("≥ %g×: %s" % (tr["target_ratio"], "met" if ok else
+                      "missed (%.1f× on the worse wheel)" % min(ratio)))
+        else:
+            target = ""
+        table.append([r["signal"], r["mode"]] +
+                     ["%.4f / %.4f" % tuple(r[k]) for k in ("rms_radps", "max_radps")] +
+                     ["—" if r["mode"] == "feed-forward + PI" else "%.1f× / %.1f×" % tuple(ratio),
+                      target])
+    rep.table(["signal", "mode", "RMS error right / left [rad/s]", "max error right / left [rad/s]",
+               "RMS / feed-forward + PI", "target (issue #11)"], table)
+    worst = min(min(r["ratio_to_ff_pi"]) for r in rows if r["mode"] == "PI only")
+    why = ("With the same gains the PI alone must build every volt from the error it is meant to "
+           "remove: it lags wherever the reference moves (the whole chirp, each square edge and "
+           "its ramp), while the feed-forward supplies the model's voltage at once.")
+    rep.add("Target (issue #11: feed-forward + PI ≥ %g× lower RMS than PI only, both signals, both "
+            "wheels): **%s** (%.1f× on the worse wheel). %s"
+            % (tr["target_ratio"], "met" if met else "missed by %.1f×" % (tr["target_ratio"] - worst),
+               worst, why), "")
+    ff_pi = {r["signal"]: max(r["rms_radps"]) for r in rows if r["mode"] == "feed-forward + PI"}
+    ff = {r["signal"]: max(r["rms_radps"]) for r in rows if r["mode"] == "feed-forward only"}
+    rep.add("The feed-forward runs on the simulated robot's exact M_V, B_V: feed-forward only is "
+            "what the model gives without feedback (%s rad/s RMS, worse wheel, against %s with "
+            "the PI). The PI takes what the model gets wrong; with M_V 50 %% too large and B_V "
+            "50 %% too small it is what keeps the error bounded (doc/identification.md, "
+            "\"Does it help?\"). Its largest errors are at the chirp's fast end and at each square "
+            "edge, where the limiter's acceleration steps."
+            % (" / ".join("%s %.3f" % (k, ff[k]) for k in ff),
+               " / ".join("%.3f" % ff_pi[k] for k in ff if k in ff_pi)), "")
+    plot = plot_tracking(csv_path, out_dir)
+    if plot:
+        rep.add("![Tracking: reference and the three responses](%s)" % plot, "",
+                "*Right wheel: the reference W_ref and the true wheel speed W in each mode (top), and "
+                "the error W_ref − W (bottom).* "
+                + rep.caption, "")
+
+
+def plot_tracking(csv_path, out_dir):
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return None
+    import csv
+    series = {}
+    with open(csv_path) as f:
+        for row in csv.DictReader(f):
+            s = series.setdefault((row["signal"], row["mode"]), {"t": [], "ref": [], "w": []})
+            s["t"].append(float(row["t"]))
+            s["ref"].append(float(row["W_ref_right"]))
+            s["w"].append(float(row["W_right"]))
+    signals = list(dict.fromkeys(k[0] for k in series))
+    fig, axes = plt.subplots(2, len(signals), figsize=(6 * len(signals), 6.4), squeeze=False,
+                             sharex="col")
+    for col, sig in enumerate(signals):
+        top, bottom = axes[0][col], axes[1][col]
+        ref = series[(sig, TRACKING_MODES[0])]
+        top.plot(ref["t"], ref["ref"], color="black", lw=2.2, label="reference W_ref", zorder=1)
+        for mode in TRACKING_MODES:
+            if (sig, mode) not in series:
+                continue
+            s = series[(sig, mode)]
+            top.plot(s["t"], s["w"], label=mode, **TRACKING_STYLES[mode])
+            bottom.plot(s["t"], [r - w for r, w in zip(s["ref"], s["w"])], label=mode,
+                        **TRACKING_STYLES[mode])
+        top.set_title(sig)
+        top.set_ylabel("right wheel W [rad/s]")
+        bottom.set_ylabel("error W_ref − W [rad/s]")
+        bottom.set_xlabel("t [s]")
+        for ax in (top, bottom):
+            ax.grid(alpha=0.3)
+    axes[0][0].legend(loc="upper right", fontsize=8)
+    fig.tight_layout()
+    os.makedirs(os.path.join(out_dir, "bench"), exist_ok=True)
+    fig.savefig(os.path.join(out_dir, "bench", "tracking.png"), dpi=90)
+    plt.close(fig)
+    return "bench/tracking.png"
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--core", required=True)
     ap.add_argument("--accuracy", required=True)
     ap.add_argument("--twist", required=True)
+    ap.add_argument("--tracking", required=True, help="bench_tracking --json")
+    ap.add_argument("--tracking-csv", required=True, help="bench_tracking --csv")
     ap.add_argument("--out", required=True, help="directory for BENCHMARKS.md and bench/*.png")
     ap.add_argument("--command", required=True, help="the command that made the run")
     ap.add_argument("--cpu", required=True, help="how the run was pinned")
@@ -302,6 +424,8 @@ def main():
         acc = json.load(f)
     with open(args.twist) as f:
         tw = json.load(f)
+    with open(args.tracking) as f:
+        tr = json.load(f)
     os.makedirs(args.out, exist_ok=True)
     rep = Report(args, core)
     res = core_results(core)
@@ -311,9 +435,9 @@ def main():
     core_section(rep, res)
     accuracy_section(rep, acc)
     twist_section(rep, tw, args.out)
-    for title in ("1 kHz in the vcan guest", "Latency next to its floor",
-                  "Tracking: feed-forward vs PI"):
+    for title in ("1 kHz in the vcan guest", "Latency next to its floor"):
         rep.add("## " + title, "", "Not measured by this run yet.", "")
+    tracking_section(rep, tr, args.tracking_csv, args.out)
     with open(os.path.join(args.out, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(rep.lines).rstrip("\n") + "\n")
     ddc = res.get("odometry/ddc")
