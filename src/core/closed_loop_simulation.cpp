@@ -18,6 +18,22 @@ int64_t stepsPer(double inner_rate, double rate) {
   return whole >= 1.0 && std::abs(n - whole) <= kWholeTol * n ? static_cast<int64_t>(whole) : 0;
 }
 
+/// Velocity and acceleration limits on, the jerk limit off (as in base_controller.yaml); each
+/// min_* = −max_*.
+SpeedLimiterParameters symmetricLimits(double max_velocity, double max_acceleration,
+                                       double max_jerk) {
+  SpeedLimiterParameters l;
+  l.has_velocity_limits = l.has_acceleration_limits = true;
+  l.has_jerk_limits = false;
+  l.max_velocity = max_velocity;
+  l.min_velocity = -max_velocity;
+  l.max_acceleration = max_acceleration;
+  l.min_acceleration = -max_acceleration;
+  l.max_jerk = max_jerk;
+  l.min_jerk = -max_jerk;
+  return l;
+}
+
 }  // namespace
 
 std::vector<std::string> ClosedLoopSimulationParameters::validate() const {
@@ -41,24 +57,8 @@ std::vector<std::string> ClosedLoopSimulationParameters::validate() const {
 
 BaseControlLoopParameters baseControllerYamlParameters() {
   BaseControlLoopParameters p;
-  SpeedLimiterParameters& v = p.limits.linear;
-  v.has_velocity_limits = v.has_acceleration_limits = true;
-  v.has_jerk_limits = false;
-  v.max_velocity = 0.6;
-  v.min_velocity = -0.6;
-  v.max_acceleration = 0.8;
-  v.min_acceleration = -0.8;
-  v.max_jerk = 5.0;
-  v.min_jerk = -5.0;
-  SpeedLimiterParameters& w = p.limits.angular;
-  w.has_velocity_limits = w.has_acceleration_limits = true;
-  w.has_jerk_limits = false;
-  w.max_velocity = 2.0;
-  w.min_velocity = -2.0;
-  w.max_acceleration = 3.0;
-  w.min_acceleration = -3.0;
-  w.max_jerk = 20.0;
-  w.min_jerk = -20.0;
+  p.limits.linear = symmetricLimits(0.6, 0.8, 5.0);    // [m/s, m/s², m/s³], no jerk limit
+  p.limits.angular = symmetricLimits(2.0, 3.0, 20.0);  // [rad/s, rad/s², rad/s³], no jerk limit
   p.limits.preserve_turning_radius = true;
   p.controller.kp = 0.5;
   p.controller.ki = 5.0;
