@@ -358,6 +358,8 @@ def check_bench():
                         "## 1 kHz in the vcan guest", "## Latency next to its floor",
                         "## Tracking: feed-forward vs PI"):
             assert section in report, section
+        assert re.search(r"^\| square \| PI only \| [0-9.]+ / [0-9.]+ \|", report, re.M), report
+        assert os.path.isfile(os.path.join(out_dir, "bench", "tracking.png"))
     finally:
         shutil.rmtree(out_dir, ignore_errors=True)
 
@@ -539,6 +541,15 @@ def check_identify():
         assert option in out, out
 
 
+def check_bench_tracking():
+    """bench_tracking: deterministic (simulated time), so the issue #11 target is checked too."""
+    rc, out = run(os.path.join(DEVEL_LIB, "bench_tracking") + " --robot config/robot.yaml",
+                  timeout=DEMO_S)
+    assert rc == 0, out[-3000:]
+    assert re.search(r"^  chirp   PI only +[0-9.]+", out, re.M), out
+    assert "target: PI only >= 5 x the RMS of feed-forward + PI on both wheels: met" in out, out
+
+
 def check_identification_benchmark():
     """identification_benchmark: the closed loop with a 50 %-off model, then identified."""
     rc, out = run(os.path.join(DEVEL_LIB, "identification_benchmark"), timeout=DEMO_S)
@@ -683,6 +694,8 @@ CHECKS = [
     (r"^(roslaunch diff_drive_can )?base\.launch (\.\.\. )?identified:=", "launch_arguments"),
     (r"^(rosrun diff_drive_can )?identify --", "identify"),
     (r"^_build/ws/devel/lib/diff_drive_can/identification_benchmark$", "identification_benchmark"),
+    (r"^_build/ws/devel/lib/diff_drive_can/bench_tracking --robot config/robot\.yaml$",
+     "bench_tracking"),
     (r"^(ANCHOR_SRC=\S+ )?scripts/bench( --no-setup| --quick| --out \S+)*$", "bench"),
     (r"^scripts/rviz_screenshot$", "rviz_screenshot"),
     (r"^(/usr/bin/python3 )?scripts/decode_candump\.py\b", "decode_candump"),
@@ -722,6 +735,7 @@ CHECK_FUNCTIONS = {
     "fetch_uml_fallback": check_fetch_uml_fallback, "fuzz": check_fuzz, "sanitize": check_sanitize,
     "run_identification": check_run_identification, "launch_arguments": check_launch_arguments,
     "identify": check_identify, "identification_benchmark": check_identification_benchmark,
+    "bench_tracking": check_bench_tracking,
 }
 
 
