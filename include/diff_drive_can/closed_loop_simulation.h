@@ -11,7 +11,8 @@
 //     → SimulatedMotorController::receive → the bridges from then on
 // Feedback is sampled at the control instant before the loop runs (zero bus latency); the
 // command is a fresh cmd_vel every period, both controllers online. What the bus and the
-// nodes' scheduling add is measured on vcan (doc/BENCHMARKS.md), not here.
+// nodes' scheduling add (latency, jitter) is not modelled: that is the vcan runs' part.
+// Encoder counts are not unwrapped: a run stays far below the int32 wrap (2^31 counts).
 // Time is an integer count of model steps, so a run is deterministic and its rates exact.
 // Used by identification_benchmark and bench/tracking.cpp.
 #pragma once
