@@ -4,8 +4,8 @@
 //            node id), over --seconds while it drives the robot in a circle through cmd_vel;
 //            period p50/p99/max, the share within ±10 % of --period, and the bus load
 //            (every frame on the interface, per second).
-//   latency  (a) cmd_vel publish → the first command frame computed from it: publishes cmd_vel
-//            at --rate, alternating between two speeds, and takes the first command frame
+//   latency  (a) cmd_vel publish → the first command frame computed from it: publishes cmd_vel,
+//            alternating between two speeds, one at a time, and takes the first command frame
 //            after each publish whose voltage differs from the frame before it. This needs
 //            base_controller with open_loop and no acceleration/jerk limits (the voltage
 //            then changes exactly in the period that takes a new command; bench/timing.launch).
@@ -17,7 +17,7 @@
 // Prints one JSON object per measurement on stdout: {"name", "unit", "n", "p50", "p99", "max",
 // ...}. Usage: bench_bus_timing MODE [--interface vcan0] [--id 0x201] [--seconds 60] [--period
 // 0.001]
-//                              [--samples 10000] [--rate 200]
+//                              [--samples 10000] [--rate 500 (ros_floor_pub)]
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <poll.h>
@@ -48,7 +48,7 @@ struct Options {
   double seconds = 60.0;
   double period = 0.001;  ///< [s] the loop's nominal period
   int samples = 10000;
-  double rate = 200.0;  ///< [Hz] cmd_vel / ros_floor publish rate
+  double rate = 500.0;  ///< [Hz] ros_floor_pub publish rate
 };
 
 bool parse(int argc, char** argv, Options& o) {
@@ -126,12 +126,13 @@ int loopMode(const Options& o) {
   // The robot drives a circle meanwhile (0.3 m/s, 0.5 rad/s at 20 Hz): every node has work.
   ros::NodeHandle nh;
   ros::Publisher cmd_pub = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10);
-  ros::WallTimer drive = nh.createWallTimer(ros::WallDuration(0.05), [&](const ros::WallTimerEvent&) {
-    geometry_msgs::Twist t;
-    t.linear.x = 0.3;
-    t.angular.z = 0.5;
-    cmd_pub.publish(t);
-  });
+  ros::WallTimer drive =
+      nh.createWallTimer(ros::WallDuration(0.05), [&](const ros::WallTimerEvent&) {
+        geometry_msgs::Twist t;
+        t.linear.x = 0.3;
+        t.angular.z = 0.5;
+        cmd_pub.publish(t);
+      });
   ros::AsyncSpinner spinner(1);
   spinner.start();
   std::vector<double> periods_ms;
@@ -186,8 +187,10 @@ int latencyMode(const Options& o) {
   while (cmd_pub.getNumSubscribers() == 0 && ros::ok()) ros::WallDuration(0.05).sleep();
   ros::WallDuration(0.5).sleep();
 
+  // One command at a time: publish, wait for its frame (up to kWaitNs), then a pause of 2 to
+  // 2.8 ms, so that publishes fall at every phase of the control period.
+  constexpr int64_t kWaitNs = 200000000;
   std::vector<double> cmd_ms;
-  const int64_t interval_ns = static_cast<int64_t>(1e9 / o.rate);
   double previous_voltage = 0.0;
   bool have_previous = false;
   CanFrame f;
@@ -207,7 +210,7 @@ int latencyMode(const Options& o) {
     t.linear.x = (k % 2 == 0) ? 0.10 : 0.15;
     const int64_t published = realtimeNs();
     cmd_pub.publish(t);
-    const int64_t deadline = monotonicNs() + interval_ns;
+    const int64_t deadline = monotonicNs() + kWaitNs;
     bool found = false;
     while (!found && monotonicNs() < deadline) {
       if (!receiveWithin(can, deadline - monotonicNs(), f, stamp)) break;
@@ -222,9 +225,7 @@ int latencyMode(const Options& o) {
       if (found && k >= 20) cmd_ms.push_back(1e-6 * static_cast<double>(stamp - published));
     }
     if (!found && k >= 20) ++missed;
-    // Keep the publish rate: wait out the rest of the interval.
-    const int64_t rest = deadline - monotonicNs();
-    if (rest > 0) ros::WallDuration(1e-9 * static_cast<double>(rest)).sleep();
+    ros::WallDuration(0.002 + 0.0002 * (k % 5)).sleep();
   }
   spinner.stop();
   char extra[64];
@@ -300,7 +301,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: bench_bus_timing loop|latency|can_floor|ros_floor|ros_floor_pub "
                  "[--interface vcan0] [--id 0x201] [--seconds 60] [--period 0.001] "
-                 "[--samples 10000] [--rate 200]\n");
+                 "[--samples 10000] [--rate 500]\n");
     return 2;
   }
   if (o.mode == "can_floor") return canFloorMode(o);

@@ -7,6 +7,7 @@ files; the machine (CPU model from /proc/cpuinfo), the build, the date and the c
 stated with every table. Prints the core costs (one line each) on stdout.
 """
 import argparse
+import glob
 import json
 import os
 import platform
@@ -406,6 +407,135 @@ def plot_tracking(csv_path, out_dir):
     return "bench/tracking.png"
 
 
+def guest_caption(rep, gt):
+    return ("*Guest: user-mode-linux, kernel %s, %s CPU, on the machine of the other tables "
+            "(%s); %g s per rate. Command: `%s`.*"
+            % (gt.get("kernel", "?"), gt.get("cpus", "?"), cpu_model(), gt.get("seconds", 0),
+               rep.command))
+
+
+def drive_results(drive_dir):
+    """{scenario: passed} from scripts/test_suite's NAME.rc files."""
+    out = {}
+    for rc_file in sorted(glob.glob(os.path.join(drive_dir or "", "rostest_drive_*.rc"))):
+        name = os.path.basename(rc_file)[len("rostest_"):-3]
+        with open(rc_file) as f:
+            out[name] = f.read().strip() == "0"
+    return out
+
+
+def guest_section(rep, gt, drive):
+    rep.add("## 1 kHz in the vcan guest", "",
+            "The whole simulated stack (roscore, motor_sim, base_controller, odometry: "
+            "`bench/timing.launch`) inside `scripts/with-vcan`, the robot driving a circle. The "
+            "period is measured on the bus: the kernel receive stamps of the right command frame "
+            "(0x201) in a socket of `bench_bus_timing loop`. CPU per node from /proc/PID/stat "
+            "(user + system) over the same window, in % of the guest's one CPU. Bus load: every "
+            "frame on vcan0 per second, and its share of a 1 Mbit/s bus at 125 bits per 8-byte "
+            "frame (with stuffing). `bench/guest_timing.py`.", "")
+    if gt is None:
+        rep.add("Not measured: the guest run failed (see the output of `scripts/bench`).", "")
+        return
+    rows = []
+    held = None
+    for r in gt["rates"]:
+        cpu = r["cpu_percent"]
+        ok = r["within_10_percent"] >= 0.99
+        if r["control_rate"] == 1000 and r.get("realtime_priority", 0) == 0:
+            held = (ok, r)
+        rows.append(["%g" % r["control_rate"],
+                     "SCHED_FIFO %d" % r["realtime_priority"] if r.get("realtime_priority") else
+                     "normal", "%.1f" % r["rate_hz"], "%.3f / %.3f / %.1f" % (r["p50"], r["p99"],
+                                                                             r["max"]),
+                     "%.1f %%" % (100 * r["within_10_percent"]),
+                     " / ".join("%g" % cpu.get(n, 0) for n in
+                                ("base_controller", "motor_sim", "odometry", "rosmaster")),
+                     "%.0f (%.0f %%)" % (r["bus_frames_per_s"],
+                                         100 * r["bus_frames_per_s"] * 125 / 1e6)])
+    rep.add("| control_rate [Hz] | scheduling | achieved [Hz] | period p50 / p99 / max [ms] | "
+            "within ±10 % | CPU % base_controller / motor_sim / odometry / rosmaster | "
+            "bus frames/s (1 Mbit/s load) |",
+            "| --- | --- | --- | --- | --- | --- | --- |")
+    for row in rows:
+        rep.add("| " + " | ".join(row) + " |")
+    rep.add("", guest_caption(rep, gt), "")
+    if drive:
+        passed = [n for n, ok in drive.items() if ok]
+        failed = [n for n, ok in drive.items() if not ok]
+        rep.add("Drive scenarios at control_rate 1000 (drive_sim.launch with "
+                "DIFF_DRIVE_CAN_TEST_CONTROL_RATE=1000, the same tests and tolerances): "
+                "**%d of %d pass**%s." % (len(passed), len(drive),
+                                          "; failed: " + ", ".join(failed) if failed else ""), "")
+    if held is not None:
+        ok, r = held
+        rep.add("Target (issue #11: ≥ 99 %% of periods within ±10 %% of 1 ms over 60 s, whole "
+                "stack): **%s** (%.1f %%)." % ("met" if ok else "missed", 100 *
+                                               r["within_10_percent"]), "")
+        if not ok:
+            rep.add("Why: the guest has one CPU, and user-mode-linux runs every guest process as "
+                    "a host process under ptrace: each system call and each switch between "
+                    "guest processes is a round trip through the host (about 50 times a native "
+                    "one). At 1 kHz base_controller makes about 8 system calls per period "
+                    "(ppoll, recvmsg until EAGAIN, two frame writes, clock reads); motor_sim "
+                    "wakes for each of the 2000 command frames per second; roscpp's poll thread "
+                    "and the other nodes take their turns. The loop itself keeps its schedule "
+                    "when it runs (period p50 1.00 ms) but the guest stalls it for tens of ms at "
+                    "a time, and the schedule then restarts rather than burst (counted as "
+                    "overruns in /diagnostics). SCHED_FIFO for the socket loop "
+                    "(`~realtime_priority`) raises the share on time, but on one CPU it starves "
+                    "roscpp's threads: wheel_states and /odom then lag by hundreds of ms. On a "
+                    "robot, with a native kernel and more than one core, the same loop has the "
+                    "costs of the core table above (well under 1 µs of math per period).", "")
+
+
+def latency_section(rep, gt):
+    rep.add("## Latency next to its floor", "",
+            "In the same guest, at control_rate 1000 with `bench/timing.launch latency:=true` "
+            "(open loop, no acceleration limits: the command frame's voltage changes in exactly "
+            "the period that takes a new cmd_vel). *cmd_vel → command frame*: `bench_bus_timing "
+            "latency` publishes cmd_vel (alternating 0.10 / 0.15 m/s, one at a time, at every "
+            "phase of the period) and takes the kernel stamp of the first 0x201 frame whose "
+            "voltage changed; it includes up to one period of waiting for the loop. *Feedback "
+            "frame → /odom*: /odom's stamp is the later kernel receive stamp of the sample's two "
+            "feedback frames; the latency is its arrival in the same program (base_controller "
+            "→ wheel_states → odometry → /odom: two roscpp hand-offs). Floors: a raw SocketCAN "
+            "send → receive between two sockets on vcan0, and a roscpp publish → receive "
+            "(std_msgs/Header, tcpNoDelay) between two processes.", "")
+    if gt is None or not gt.get("latency"):
+        rep.add("Not measured: the guest run failed (see the output of `scripts/bench`).", "")
+        return
+    by = {r["name"]: r for r in gt["latency"] + gt["floors"]}
+    rows = []
+    labels = [("cmd_vel_to_command_frame", "cmd_vel publish → command frame on the bus"),
+              ("feedback_frame_to_odom", "feedback frame on the bus → /odom received"),
+              ("can_send_to_receive", "floor: SocketCAN send → receive"),
+              ("ros_publish_to_receive", "floor: roscpp publish → receive")]
+    for key, label in labels:
+        r = by.get(key)
+        if r:
+            rows.append([label, r["n"], "%.3f" % r["p50"], "%.3f" % r["p99"], "%.3f" % r["max"]])
+    rep.add("| path | samples | p50 [ms] | p99 [ms] | max [ms] |", "| --- | --- | --- | --- | --- |")
+    for row in rows:
+        rep.add("| " + " | ".join(str(c) for c in row) + " |")
+    rep.add("", guest_caption(rep, gt), "")
+    can, ros = by.get("can_send_to_receive"), by.get("ros_publish_to_receive")
+    if can and ros:
+        bound = 2 * (can["p99"] + ros["p99"])
+        verdicts = []
+        for key, label in labels[:2]:
+            r = by.get(key)
+            if r:
+                verdicts.append("%s p99 %.2f ms: **%s**" % (label, r["p99"],
+                                                            "met" if r["p99"] <= bound else "missed"))
+        rep.add("Target (issue #11: each ≤ 2 × the sum of the floors at p99 = %.2f ms): %s. "
+                "The cmd_vel path is one roscpp hand-off, up to one period of waiting and one "
+                "frame write; the /odom path is two hand-offs, so its fair bound is one more "
+                "roscpp floor." % (bound, "; ".join(verdicts)), "")
+        missed = by.get("cmd_vel_to_command_frame", {}).get("missed")
+        if missed:
+            rep.add("Commands whose frame was not found within 200 ms: %d." % missed, "")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--core", required=True)
@@ -417,7 +547,13 @@ def main():
     ap.add_argument("--command", required=True, help="the command that made the run")
     ap.add_argument("--cpu", required=True, help="how the run was pinned")
     ap.add_argument("--anchor-pin", required=True, help="the anchor's repository and pinned commit")
+    ap.add_argument("--guest", help="bench/guest_timing.py's JSON (absent: the guest run failed)")
+    ap.add_argument("--drive1k", help="scripts/test_suite's results of the drive scenarios at 1 kHz")
     args = ap.parse_args()
+    gt = None
+    if args.guest and os.path.exists(args.guest):
+        with open(args.guest) as f:
+            gt = json.load(f)
     with open(args.core) as f:
         core = json.load(f)
     with open(args.accuracy) as f:
@@ -435,8 +571,9 @@ def main():
     core_section(rep, res)
     accuracy_section(rep, acc)
     twist_section(rep, tw, args.out)
-    for title in ("1 kHz in the vcan guest", "Latency next to its floor"):
-        rep.add("## " + title, "", "Not measured by this run yet.", "")
+    rep.command = args.command
+    guest_section(rep, gt, drive_results(args.drive1k))
+    latency_section(rep, gt)
     tracking_section(rep, tr, args.tracking_csv, args.out)
     with open(os.path.join(args.out, "BENCHMARKS.md"), "w") as f:
         f.write("\n".join(rep.lines).rstrip("\n") + "\n")

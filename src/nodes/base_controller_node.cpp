@@ -20,11 +20,14 @@
 #include <geometry_msgs/Twist.h>
 #include <geometry_msgs/TwistStamped.h>
 #include <poll.h>
+#include <pthread.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <boost/thread/recursive_mutex.hpp>
+#include <cstring>
 #include <ctime>
 #include <limits>
 #include <memory>
@@ -97,6 +100,7 @@ struct Config {
   double control_rate = 0;    ///< ~control_rate [Hz]
   double window = 0;          ///< ~measured_velocity_window [s]
   bool publish_cmd = false;   ///< ~publish_cmd
+  int realtime_priority = 0;  ///< ~realtime_priority: SCHED_FIFO 1..99 of the socket thread; 0 off
   /// robot_model/identified (doc/identification.md): M_V, B_V that override robot_model's.
   bool identified = false;
   Eigen::Matrix2d M_identified = Eigen::Matrix2d::Zero(), B_identified = Eigen::Matrix2d::Zero();
@@ -127,7 +131,12 @@ bool loadConfig(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, Config& c
   ok = readPositive(pnh, "control_rate", 100.0, c.control_rate) && ok;
   ok = readPositive(pnh, "measured_velocity_window", 0.02, c.window) && ok;
   c.publish_cmd = readParam(pnh, "publish_cmd", false);
+  c.realtime_priority = readParam(pnh, "realtime_priority", 0);
   ok = loadLoopParameters(pnh, c.loop) && ok;
+  ParameterCheck node(keyPrefix(pnh, ""));
+  node.inRange("realtime_priority", c.realtime_priority, 0,
+               sched_get_priority_max(SCHED_FIFO));  // 99 on Linux
+  ok = reportInvalid(node.errors()) && ok;
   ParameterCheck supply(keyPrefix(nh, "robot_model"));
   if (std::isfinite(c.robot.supply_voltage)) {  // otherwise loadRobotModel reported it
     supply.atMost("supply_voltage", c.robot.supply_voltage, protocol::kMaxCommandVoltage,
@@ -448,6 +457,24 @@ void logEvents(const BaseControlOutput& out, const MotorDriver& driver, int64_t 
   }
 }
 
+/// The calling thread (the socket loop) under SCHED_FIFO at `priority` (1..99), after every other
+/// thread of the node exists, so that none inherits it. Where the process may not (no
+/// CAP_SYS_NICE, no rtprio limit), a WARN says so and the loop runs with normal scheduling.
+void raiseLoopPriority(int priority) {
+  if (priority == 0) return;
+  sched_param sp{};
+  sp.sched_priority = priority;
+  const int err = pthread_setschedparam(pthread_self(), SCHED_FIFO, &sp);
+  if (err == 0) {
+    ROS_INFO("base_controller: socket loop runs under SCHED_FIFO, priority %d", priority);
+  } else {
+    ROS_WARN(
+        "base_controller: cannot run the socket loop under SCHED_FIFO %d (%s): normal "
+        "scheduling. Allow it with CAP_SYS_NICE or an rtprio limit (doc/parameters.md)",
+        priority, std::strerror(err));
+  }
+}
+
 /// Sleeps until a frame is readable on fd (−1: none) or deadline_mono_ns has passed, to the
 /// nanosecond: ppoll takes a timespec, where poll's millisecond timeout, rounded up, quantised
 /// every wait at 1 kHz to the period itself.
@@ -517,6 +544,7 @@ int main(int argc, char** argv) {
   const int64_t period_ns = static_cast<int64_t>(1e9 * dt);
   int64_t next_period_mono_ns = monotonicNs() + period_ns;
   ROS_INFO("base_controller: running at %.1f Hz on %s", cfg.control_rate, link.interface.c_str());
+  raiseLoopPriority(cfg.realtime_priority);
   while (ros::ok()) {
     waitForFrameOrDeadline(driver.fd(), next_period_mono_ns);
     const int64_t now_real_ns = realtimeNs();

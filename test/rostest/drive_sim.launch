@@ -10,6 +10,8 @@
     <arg name="feedback_rate" value="100"/>
     <arg name="watchdog_timeout" value="0.3"/>
   </include>
+  <!-- scripts/bench runs the drive scenarios at 1 kHz with DIFF_DRIVE_CAN_TEST_CONTROL_RATE=1000 -->
+  <param name="base_controller/control_rate" value="$(optenv DIFF_DRIVE_CAN_TEST_CONTROL_RATE 100)"/>
   <param name="can/heartbeat_timeout" value="1.0"/>
   <param name="can/feedback_timeout" value="0.5"/>
 </launch>
