@@ -479,13 +479,13 @@ def guest_section(rep, gt, drive):
                     "(ppoll, recvmsg until EAGAIN, two frame writes, clock reads); motor_sim "
                     "wakes for each of the 2000 command frames per second; roscpp's poll thread "
                     "and the other nodes take their turns. The loop itself keeps its schedule "
-                    "when it runs (period p50 1.00 ms) but the guest stalls it for tens of ms at "
+                    "when it runs (period p50 %.3f ms) but the guest stalls it for tens of ms at "
                     "a time, and the schedule then restarts rather than burst (counted as "
                     "overruns in /diagnostics). SCHED_FIFO for the socket loop "
                     "(`~realtime_priority`) raises the share on time, but on one CPU it starves "
                     "roscpp's threads: wheel_states and /odom then lag by hundreds of ms. On a "
                     "robot, with a native kernel and more than one core, the same loop has the "
-                    "costs of the core table above (well under 1 µs of math per period).", "")
+                    "costs of the core table above (well under 1 µs of math per period)." % r["p50"], "")
 
 
 def latency_section(rep, gt):
