@@ -196,7 +196,9 @@ int latencyMode(const Options& o) {
   CanFrame f;
   int64_t stamp = 0;
   int missed = 0;
-  for (int k = 0; k < o.samples + 20 && ros::ok(); ++k) {
+  // Until --samples latencies are found (the first 20 commands warm up; at most 3·samples).
+  for (int k = 0;
+       static_cast<int>(cmd_ms.size()) < o.samples && k < 3 * o.samples + 20 && ros::ok(); ++k) {
     // Drain, so that "the frame before" is the newest one before this publish.
     while (can.receive(f, stamp) == ReceiveResult::frame) {
       protocol::VoltageCommand c;

@@ -11,7 +11,8 @@ motor controllers are online, and measures with bench_bus_timing from the bus:
   - the floors: a raw SocketCAN send -> receive on vcan0 and a roscpp publish -> receive.
 Writes one JSON file: {"machine": ..., "rates": [...], "latency": [...], "floors": [...]}.
 The highest rate runs once more with base_controller's socket loop under SCHED_FIFO
-(--fifo-priority, ~realtime_priority). Takes about 7 minutes with the defaults.
+(--fifo-priority, ~realtime_priority). The lower rates and that run take a third of
+--seconds. Takes about 6 minutes with the defaults.
 Usage: guest_timing.py OUT.json [--rates 100,500,1000] [--seconds 60] [--samples 10000]
                                 [--fifo-priority 50]
 """
@@ -175,13 +176,17 @@ def main():
     rates = [float(r) for r in a.rates.split(",")]
     report = {"kernel": platform.release(), "cpus": os.cpu_count(), "seconds": a.seconds,
               "rates": [], "latency": [], "floors": []}
-    runs = [(rate, 0) for rate in rates]
+    # The highest rate for --seconds (the 1 kHz target is over 60 s), the others and the
+    # SCHED_FIFO run for a third of it: scripts/bench stays under 15 minutes.
+    short = max(a.seconds / 3, min(a.seconds, 5.0))
+    runs = [(rate, 0, a.seconds if rate == rates[-1] else short) for rate in rates]
     if a.fifo_priority > 0:
-        runs.append((rates[-1], a.fifo_priority))
-    for rate, priority in runs:
+        runs.append((rates[-1], a.fifo_priority, short))
+    for rate, priority, seconds in runs:
         print("guest_timing: loop at %g Hz for %g s, realtime_priority %d"
-              % (rate, a.seconds, priority), flush=True)
-        result = measure_rate(rate, a.seconds, priority)
+              % (rate, seconds, priority), flush=True)
+        result = measure_rate(rate, seconds, priority)
+        result["seconds"] = seconds
         result["realtime_priority"] = priority
         report["rates"].append(result)
         print("  " + json.dumps(result), flush=True)

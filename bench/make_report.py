@@ -409,9 +409,8 @@ def plot_tracking(csv_path, out_dir):
 
 def guest_caption(rep, gt):
     return ("*Guest: user-mode-linux, kernel %s, %s CPU, on the machine of the other tables "
-            "(%s); %g s per rate. Command: `%s`.*"
-            % (gt.get("kernel", "?"), gt.get("cpus", "?"), cpu_model(), gt.get("seconds", 0),
-               rep.command))
+            "(%s). Command: `%s`.*"
+            % (gt.get("kernel", "?"), gt.get("cpus", "?"), cpu_model(), rep.command))
 
 
 def drive_results(drive_dir):
@@ -440,22 +439,22 @@ def guest_section(rep, gt, drive):
     held = None
     for r in gt["rates"]:
         cpu = r["cpu_percent"]
-        ok = r["within_10_percent"] >= 0.99
+        ok = r["within_10_percent"] >= 0.99 and r.get("seconds", gt.get("seconds", 0)) >= 60
         if r["control_rate"] == 1000 and r.get("realtime_priority", 0) == 0:
             held = (ok, r)
         rows.append(["%g" % r["control_rate"],
                      "SCHED_FIFO %d" % r["realtime_priority"] if r.get("realtime_priority") else
-                     "normal", "%.1f" % r["rate_hz"], "%.3f / %.3f / %.1f" % (r["p50"], r["p99"],
+                     "normal", "%g" % r.get("seconds", gt.get("seconds", 0)), "%.1f" % r["rate_hz"], "%.3f / %.3f / %.1f" % (r["p50"], r["p99"],
                                                                              r["max"]),
                      "%.1f %%" % (100 * r["within_10_percent"]),
                      " / ".join("%g" % cpu.get(n, 0) for n in
                                 ("base_controller", "motor_sim", "odometry", "rosmaster")),
                      "%.0f (%.0f %%)" % (r["bus_frames_per_s"],
                                          100 * r["bus_frames_per_s"] * 125 / 1e6)])
-    rep.add("| control_rate [Hz] | scheduling | achieved [Hz] | period p50 / p99 / max [ms] | "
+    rep.add("| control_rate [Hz] | scheduling | over [s] | achieved [Hz] | period p50 / p99 / max [ms] | "
             "within ±10 % | CPU % base_controller / motor_sim / odometry / rosmaster | "
             "bus frames/s (1 Mbit/s load) |",
-            "| --- | --- | --- | --- | --- | --- | --- |")
+            "| --- | --- | --- | --- | --- | --- | --- | --- |")
     for row in rows:
         rep.add("| " + " | ".join(row) + " |")
     rep.add("", guest_caption(rep, gt), "")
@@ -490,7 +489,7 @@ def guest_section(rep, gt, drive):
 
 def latency_section(rep, gt):
     rep.add("## Latency next to its floor", "",
-            "In the same guest, at control_rate 1000 with `bench/timing.launch latency:=true` "
+            "In the same guest, at control_rate 1000 with `bench/timing.launch` and its latency argument "
             "(open loop, no acceleration limits: the command frame's voltage changes in exactly "
             "the period that takes a new cmd_vel). *cmd_vel → command frame*: `bench_bus_timing "
             "latency` publishes cmd_vel (alternating 0.10 / 0.15 m/s, one at a time, at every "
