@@ -40,38 +40,27 @@ AxisFields angularZ(BaseControllerConfig& c) {
           c.angular_z_min_jerk};
 }
 
-void toFields(const SpeedLimiterParameters& p, const AxisFields& f) {
-  f.has_velocity_limits = p.has_velocity_limits;
-  f.max_velocity = p.max_velocity;
-  f.min_velocity = p.min_velocity;
-  f.has_acceleration_limits = p.has_acceleration_limits;
-  f.max_acceleration = p.max_acceleration;
-  f.min_acceleration = p.min_acceleration;
-  f.has_jerk_limits = p.has_jerk_limits;
-  f.max_jerk = p.max_jerk;
-  f.min_jerk = p.min_jerk;
-}
-
-SpeedLimiterParameters fromFields(const AxisFields& f) {
-  SpeedLimiterParameters p;
-  p.has_velocity_limits = f.has_velocity_limits;
-  p.max_velocity = f.max_velocity;
-  p.min_velocity = f.min_velocity;
-  p.has_acceleration_limits = f.has_acceleration_limits;
-  p.max_acceleration = f.max_acceleration;
-  p.min_acceleration = f.min_acceleration;
-  p.has_jerk_limits = f.has_jerk_limits;
-  p.max_jerk = f.max_jerk;
-  p.min_jerk = f.min_jerk;
-  return p;
+/// Copies one axis' nine limits between a SpeedLimiterParameters and an AxisFields, in either
+/// direction (the two have the same field names; AxisFields writes through its references).
+template <typename From, typename To>
+void copyLimits(const From& from, To&& to) {
+  to.has_velocity_limits = from.has_velocity_limits;
+  to.max_velocity = from.max_velocity;
+  to.min_velocity = from.min_velocity;
+  to.has_acceleration_limits = from.has_acceleration_limits;
+  to.max_acceleration = from.max_acceleration;
+  to.min_acceleration = from.min_acceleration;
+  to.has_jerk_limits = from.has_jerk_limits;
+  to.max_jerk = from.max_jerk;
+  to.min_jerk = from.min_jerk;
 }
 
 }  // namespace
 
 BaseControllerConfig toConfig(const BaseControlLoopParameters& p) {
   BaseControllerConfig c = BaseControllerConfig::__getDefault__();
-  toFields(p.limits.linear, linearX(c));
-  toFields(p.limits.angular, angularZ(c));
+  copyLimits(p.limits.linear, linearX(c));
+  copyLimits(p.limits.angular, angularZ(c));
   c.preserve_turning_radius = p.limits.preserve_turning_radius;
   c.kp = p.controller.kp;
   c.ki = p.controller.ki;
@@ -84,8 +73,8 @@ BaseControllerConfig toConfig(const BaseControlLoopParameters& p) {
 BaseControlLoopParameters fromConfig(const BaseControllerConfig& config) {
   BaseControllerConfig c = config;
   BaseControlLoopParameters p;
-  p.limits.linear = fromFields(linearX(c));
-  p.limits.angular = fromFields(angularZ(c));
+  copyLimits(linearX(c), p.limits.linear);
+  copyLimits(angularZ(c), p.limits.angular);
   p.limits.preserve_turning_radius = c.preserve_turning_radius;
   p.controller.kp = c.kp;
   p.controller.ki = c.ki;
