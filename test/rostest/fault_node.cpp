@@ -414,8 +414,12 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   ASSERT_TRUE(silenceController(bus_, kLeft, 0.6, silence))
       << "cannot drop the left controller's frames";
   std::fprintf(stderr, "fault_node: the left controller was silent for %.3f s\n", silence);
-  EXPECT_GT(silence, 0.55);  // the fault is the one the test claims
-  EXPECT_LT(silence, 0.8);
+  // The fault is the one the test claims: at least the 0.6 s (less 50 ms of the
+  // injection's batch timing), and not a different, much longer one. The upper bound allows for
+  // guest stalls around the drop's removal (measured 0.801 s once in CI); a longer silence is
+  // a harder fault for the 2 cm / 1° target below, not an easier one.
+  EXPECT_GT(silence, 0.55);
+  EXPECT_LT(silence, 1.0);
   // While the left one was silent the base sent Brake = 1 to both.
   const auto right = commandsTo(kRight), left = commandsTo(kLeft);
   const auto braked = [](const std::vector<protocol::VoltageCommand>& cs) {
