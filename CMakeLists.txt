@@ -46,7 +46,7 @@ add_library(diff_drive_can_core
   src/core/feedback_plausibility.cpp
   src/core/frames.cpp
   src/core/identification.cpp
-  src/core/measured_wheel_speeds.cpp
+  src/core/wheel_speed_estimator.cpp
   src/core/odometry.cpp
   src/core/online_identification.cpp
   src/core/parameter_check.cpp
@@ -57,6 +57,7 @@ add_library(diff_drive_can_core
   src/core/savitzky_golay.cpp
   src/core/simulated_base.cpp
   src/core/simulated_motor_controller.cpp
+  src/core/feedback_transmitter.cpp
   src/core/speed_limiter.cpp
   src/core/state_equation.cpp
   src/core/wheel_angle_feed.cpp
@@ -143,7 +144,7 @@ if(CATKIN_ENABLE_TESTING)
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
-      wheel_speed_controller_test wheel_state_conversion_test)
+      wheel_speed_controller_test wheel_speed_estimator_test wheel_state_conversion_test)
     catkin_add_gtest(${name} test/unit/${name}.cpp)
     target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_config
                           diff_drive_can_core gtest_main)

@@ -2,16 +2,21 @@
 // a clock or ROS: the classes base_controller and motor_sim run, wired as the nodes wire them.
 //   every model step (1/inner_rate, motor_sim's 1 kHz):
 //     SimulatedMotorController::update → bridge mode, E → SimulatedBase::step
-//   every feedback period (1/feedback_rate, motor_sim's 200 Hz):
-//     encoder ticks → φ = ticks / (ticks/rad) → MeasuredWheelSpeeds (window mean, its lag)
+//   every feedback period (1/feedback_rate, motor_sim's 200 Hz), on the controllers' clock:
+//     encoder ticks → FeedbackTransmitter (send jitter, bursts, silence; the counter advances
+//     per frame sent) → at its send time the base's newest sample of that wheel (the receive
+//     stamp: the model step it leaves in)
 //   every control period (1/control_rate, base_controller's 100 Hz), step(V_target):
+//     each wheel's newest sample, if new → MeasuredWheelSpeeds (counter clock, its lag);
+//     a wheel is online while its newest sample is younger than feedback_timeout
 //     BaseControlLoop::step(cmd_vel, W_meas, lag)   (limiter, standstill, PI + feed-forward;
 //       it predicts the measurement to now: Ŵ_meas = W_meas + ᵂT_V·V'_ref·lag)
 //     → E, Enable, Brake → encodeCommand (the bus's 1 mV resolution)
 //     → SimulatedMotorController::receive → the bridges from then on
-// Feedback is sampled at the control instant before the loop runs (zero bus latency); the
-// command is a fresh cmd_vel every period, both controllers online. What the bus and the
-// nodes' scheduling add (latency, jitter) is not modelled: that is the vcan runs' part.
+// Without send irregularity a frame reaches the base in the model step it is sampled in (zero
+// bus latency); the command is a fresh cmd_vel every period. Heartbeats are not modelled (a
+// silent transmitter shows as feedback older than feedback_timeout, as in the driver). The
+// bus's own latency and the nodes' scheduling are the vcan runs' part.
 // Encoder counts are not unwrapped: a run stays far below the int32 wrap (2^31 counts).
 // Time is an integer count of model steps, so a run is deterministic and its rates exact.
 // Used by identification_benchmark and bench/tracking.cpp.
@@ -24,6 +29,7 @@
 #include <vector>
 
 #include "diff_drive_can/base_control_loop.h"
+#include "diff_drive_can/feedback_transmitter.h"
 #include "diff_drive_can/measured_wheel_speeds.h"
 #include "diff_drive_can/robot_parameters.h"
 #include "diff_drive_can/simulated_base.h"
@@ -37,6 +43,9 @@ struct ClosedLoopSimulationParameters {
   double feedback_rate = 200.0;            ///< [Hz] motor_sim ~feedback_rate
   double control_rate = 100.0;             ///< [Hz] base_controller ~control_rate
   double measured_velocity_window = 0.02;  ///< [s] base_controller ~measured_velocity_window
+  int measured_velocity_min_samples = 3;   ///< base_controller ~measured_velocity_min_samples
+  double feedback_timeout = 0.1;           ///< [s] can/feedback_timeout
+  SendIrregularity send;                   ///< both controllers' (each its own seed: seed, seed+1)
   double watchdog_timeout = 0.05;          ///< [s] motor_sim ~watchdog_timeout
   double encoder_counts_per_rev = 2048;    ///< encoder/counts_per_revolution (per motor rev)
   uint8_t right_node_id = 1;               ///< can/right_node_id
@@ -63,6 +72,7 @@ struct ClosedLoopSample {
   /// on, with the true speed in place of the measured one (the tracking error).
   Eigen::Vector2d W = Eigen::Vector2d::Zero();
   BaseControlState state = BaseControlState::offline;
+  std::array<bool, 2> W_meas_valid{{false, false}};  ///< the loop had a measurement per wheel
 };
 
 class ClosedLoopSimulation {
@@ -86,15 +96,33 @@ class ClosedLoopSimulation {
   double time() const { return 1e-9 * static_cast<double>(now_ns_); }  ///< [s] since start
   double controlPeriod() const { return 1.0 / sim_.control_rate; }     ///< [s]
   const SimulatedBase& base() const { return base_; }
+  const MeasuredWheelSpeeds& measured() const { return measured_; }
+  const BaseControlLoop& loop() const { return loop_; }
+
+  /// Wheel i's transmitter (0 right, 1 left) cannot send for `duration` [s] from now: the
+  /// controller keeps obeying, its counter pauses (FeedbackTransmitter::silence).
+  void silenceTransmitter(int i, double duration);
 
  private:
-  void sampleFeedback(bool baseline);
+  /// The controllers sample the encoders; frames due by now reach the base's newest samples.
+  void sampleFeedback();
+  void deliverFeedback();
+
+  struct Received {  ///< the base's newest sample of one wheel
+    double phi = 0.0;
+    uint8_t counter = 0;
+    int64_t stamp_ns = 0;
+    uint64_t sequence = 0;
+  };
 
   ClosedLoopSimulationParameters sim_;
   SimulatedBase base_;
   BaseControlLoop loop_;
   MeasuredWheelSpeeds measured_;
   std::array<SimulatedMotorController, 2> controllers_;
+  std::array<FeedbackTransmitter, 2> transmitters_;
+  std::array<Received, 2> received_{};
+  std::array<uint64_t, 2> fed_sequence_{{0, 0}};  ///< the last sequence given to measured_
   std::array<uint8_t, 2> command_counters_{{0, 0}};
   int64_t step_ns_;             ///< model step [ns]
   int64_t steps_per_feedback_;  ///< model steps per feedback period

@@ -1,37 +1,41 @@
-// The control loop's measurement W_meas: the exact mean wheel speeds over a short window of
-// kernel-stamped encoder samples (Odometry's window twist mapped through ᵂT_V), and how far
-// that mean lags the latest sample. A baseline sample (restart, lapsed heartbeat) restarts
-// the window instead of integrating a jump.
-//   W_meas = ᵂT_V·[v ω]ᵀ,  v, ω: Odometry::linear(), angular(),  lag = Odometry::twistDelay().
+// The control loop's measurement W_meas = [W_D W_E]ᵀ: one WheelSpeedEstimator per wheel, each
+// fed with its own controller's samples (its own counter clock and receive stamps), so one
+// wheel's silence never reads as the other's timing. The node (and ClosedLoopSimulation) add
+// each wheel's newest accepted sample once per control period.
 // Pure: stamps are passed in, no clocks, no allocation, no exceptions.
 #pragma once
 
 #include <Eigen/Dense>
+#include <array>
 #include <cstdint>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/odometry.h"
-#include "diff_drive_can/wheel_angle_feed.h"
+#include "diff_drive_can/wheel_speed_estimator.h"
 
 namespace diff_drive_can {
 
 class MeasuredWheelSpeeds {
  public:
-  /// geometry: r_D, r_E, b [m]; window_s: averaging window [s], > 0 (checked at start-up).
-  MeasuredWheelSpeeds(const DiffDriveGeometry& geometry, double window_s);
+  /// @pre params.validate() is empty (checked at start-up).
+  explicit MeasuredWheelSpeeds(
+      const WheelSpeedEstimatorParameters& params = WheelSpeedEstimatorParameters())
+      : wheels_{{WheelSpeedEstimator(params), WheelSpeedEstimator(params)}} {}
 
-  /// One sample of both wheels: unwrapped wheel angles phi = [φ_D φ_E] [rad] at stamp_ns
-  /// [ns, any clock, the same for every sample]. baseline: the angles do not continue the
-  /// previous ones (restart), the window restarts from this sample.
-  void addSample(const Eigen::Vector2d& phi, int64_t stamp_ns, bool baseline);
+  /// One sample of wheel `i` (0 = right D, 1 = left E): angle phi [rad], the frame's counter,
+  /// its receive stamp [ns], baseline: the angle does not continue the previous ones.
+  void addSample(int i, double phi, uint8_t counter, int64_t stamp_ns, bool baseline) {
+    wheels_[i].add(phi, counter, stamp_ns, baseline);
+  }
 
-  Eigen::Vector2d speeds() const;  ///< W_meas [rad/s] (right, left); 0 before two samples
-  double lag() const;              ///< [s] the window mean lags the latest sample by this
+  /// W_meas [rad/s] (right, left); a wheel without a valid measurement reads 0.
+  Eigen::Vector2d speeds() const { return {wheels_[0].speed(), wheels_[1].speed()}; }
+  /// [s] how far each wheel's speed lags its newest sample.
+  Eigen::Vector2d lags() const { return {wheels_[0].lag(), wheels_[1].lag()}; }
+  /// Both wheels hold a measurement (WheelSpeedEstimator::valid()).
+  std::array<bool, 2> valid() const { return {{wheels_[0].valid(), wheels_[1].valid()}}; }
+  const WheelSpeedEstimator& wheel(int i) const { return wheels_[i]; }
 
  private:
-  DiffDriveGeometry geometry_;
-  Odometry window_;
-  WheelAngleFeed feed_;
+  std::array<WheelSpeedEstimator, 2> wheels_;
 };
 
 }  // namespace diff_drive_can

@@ -61,7 +61,9 @@ class SpeedLimiter {
   /// Advances the limiter by dt [s] towards v_target [u/s]; returns the limited velocity.
   double limit(double v_target, double dt);
 
-  /// Sets the state to (velocity, 0 acceleration), e.g. to the measured speed on start-up.
+  /// Sets the state to (velocity, 0 acceleration), e.g. to the measured speed on start-up,
+  /// clamped into the velocity limits (0 for a non-finite velocity): whatever a measurement
+  /// says, the limiter never restarts outside its limits.
   void reset(double velocity = 0.0);
 
   /// Takes new limits between two limit() calls and keeps the state (v, a): the next period
@@ -110,6 +112,8 @@ class TwistLimiter {
   /// limits are active the two axes ramp independently (v/ω is exact again once settled).
   Eigen::Vector2d limit(const Eigen::Vector2d& V_target, double dt);
 
+  /// Restarts from V [m/s, rad/s] inside both velocity limits (SpeedLimiter::reset; with
+  /// preserve_turning_radius one common scale first), 0 when V is not finite.
   void reset(const Eigen::Vector2d& V = Eigen::Vector2d::Zero());
 
   /// New limits of both axes between two limit() calls, the state kept (SpeedLimiter's).

@@ -3,6 +3,7 @@
 #include "diff_drive_can/base_control_loop.h"
 
 #include <cmath>
+#include <limits>
 
 #include "diff_drive_can/diff_drive_kinematics.h"
 #include "diff_drive_can/parameter_check.h"
@@ -13,6 +14,7 @@ std::vector<std::string> BaseControlLoopParameters::validate(const std::string& 
   ParameterCheck c(prefix);
   c.atLeast("cmd_vel_timeout", cmd_vel_timeout, 0.0, "0: never times out");
   c.positive("standstill_speed", standstill_speed);
+  c.positive("stop_time", stop_time);
   c.append(limits.validate(prefix));
   c.append(controller.validate(prefix + "wheel_speed_controller/"));
   return c.errors();
@@ -41,6 +43,8 @@ const char* toString(BaseControlState state) {
       return "standstill";
     case BaseControlState::offline:
       return "controller offline";
+    case BaseControlState::runaway:
+      return "runaway: wheels turning after the stop";
   }
   return "unknown";
 }
@@ -79,9 +83,12 @@ BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
   was_timed_out_ = out.timed_out;
 
   // Ŵ_meas = W_meas + ᵂT_V·V'_ref·lag, with the reference's acceleration the robot followed.
-  out.W_meas = in.W_meas + wheelFromBody(geometry_, limiter_.acceleration()) * in.W_meas_lag;
+  out.W_meas =
+      in.W_meas + wheelFromBody(geometry_, limiter_.acceleration()).cwiseProduct(in.W_meas_lag);
 
-  const bool online = in.controllers_online[0] && in.controllers_online[1];
+  // A wheel without a measurement (the first samples after a gap) is not online.
+  const bool online = in.controllers_online[0] && in.controllers_online[1] && in.W_meas_valid[0] &&
+                      in.W_meas_valid[1];
   out.events.came_online = online && !was_online_;
   out.events.went_offline = !online && was_online_;
   if (out.events.went_offline) ++status_.offline_events;
@@ -101,6 +108,7 @@ BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
   }
   // Command writing: limited reference, then rest or the PI.
   out.V_ref = limiter_.limit(V_target, in.dt);
+  if (runawayCheck(V_target, out.V_ref, out.W_meas, in.dt, out)) return out;
   out.enable = true;
   const bool at_rest = V_target.isZero() && out.V_ref.isZero() &&
                        out.W_meas.cwiseAbs().maxCoeff() < params_.standstill_speed;
@@ -117,6 +125,47 @@ BaseControlOutput BaseControlLoop::step(const BaseControlInput& in) {
   out.saturated = out.controller.saturated;
   for (int i = 0; i < 2; ++i) status_.saturated_steps[i] += out.saturated[i] ? 1 : 0;
   return out;
+}
+
+bool BaseControlLoop::runawayCheck(const Eigen::Vector2d& V_target, const Eigen::Vector2d& V_ref,
+                                   const Eigen::Vector2d& W_meas, double dt,
+                                   BaseControlOutput& out) {
+  // A non-finite measurement is no evidence of rest.
+  const double speed =
+      W_meas.allFinite() ? W_meas.cwiseAbs().maxCoeff() : std::numeric_limits<double>::infinity();
+  if (!V_target.isZero() || !V_ref.isZero() || !(dt > 0.0)) {
+    zero_reference_time_ = 0.0;
+    runaway_ = false;  // a new command takes over
+    return false;
+  }
+  constexpr double kTimeTol = 1e-9;  ///< [s] sums of periods carry rounding: 10 × 0.01 < 0.1
+  const bool was_checking = zero_reference_time_ > params_.stop_time + kTimeTol;
+  zero_reference_time_ += dt;
+  if (runaway_ && !(speed >= params_.standstill_speed)) runaway_ = false;  // at rest: done
+  if (!runaway_ && zero_reference_time_ > params_.stop_time + kTimeTol) {
+    decay_timer_ = was_checking ? decay_timer_ + dt : 0.0;
+    if (!was_checking) {
+      speed_at_check_ = speed;
+    } else if (decay_timer_ + kTimeTol >= kDecayInterval) {
+      // Not decaying: still above standstill and not 10 % slower than kDecayInterval ago (a
+      // NaN measurement counts as not decaying).
+      if (!(speed < params_.standstill_speed) && !(speed < kDecayRatio * speed_at_check_)) {
+        runaway_ = true;
+        out.events.runaway = true;
+        ++status_.runaway_events;
+      }
+      speed_at_check_ = speed;
+      decay_timer_ = 0.0;
+    }
+  }
+  if (!runaway_) return false;
+  // The brake reaction whatever on_controller_loss says: the wheels did not stop on 0 V_ref.
+  out.state = BaseControlState::runaway;
+  out.E.setZero();
+  out.enable = false;
+  out.brake = {{true, true}};
+  controller_.reset();
+  return true;
 }
 
 void BaseControlLoop::lossReaction(BaseControlOutput& out) {

@@ -42,6 +42,10 @@ std::vector<std::string> ClosedLoopSimulationParameters::validate() const {
   c.positive("feedback_rate", feedback_rate);
   c.positive("control_rate", control_rate);
   c.positive("measured_velocity_window", measured_velocity_window);
+  c.inRange("measured_velocity_min_samples", measured_velocity_min_samples, 2,
+            static_cast<int64_t>(WheelSpeedEstimator::kCapacity));
+  c.positive("feedback_timeout", feedback_timeout);
+  c.append(send.validate("send/"));
   c.positive("watchdog_timeout", watchdog_timeout);
   c.positive("encoder_counts_per_rev", encoder_counts_per_rev);
   c.inRange("right_node_id", right_node_id, 1, 127);
@@ -54,6 +58,24 @@ std::vector<std::string> ClosedLoopSimulationParameters::validate() const {
             stepsPer(inner_rate, control_rate) > 0, divides);
   return c.errors();
 }
+
+namespace {
+
+/// The base's estimator settings from the simulation's.
+WheelSpeedEstimatorParameters estimatorParameters(const ClosedLoopSimulationParameters& sim) {
+  WheelSpeedEstimatorParameters p;
+  p.window = sim.measured_velocity_window;
+  p.min_samples = sim.measured_velocity_min_samples;
+  p.gap = sim.feedback_timeout;
+  return p;
+}
+
+SendIrregularity seeded(SendIrregularity s, uint64_t offset) {
+  s.seed += offset;
+  return s;
+}
+
+}  // namespace
 
 BaseControlLoopParameters baseControllerYamlParameters() {
   BaseControlLoopParameters p;
@@ -76,19 +98,43 @@ ClosedLoopSimulation::ClosedLoopSimulation(const RobotParameters& truth,
     : sim_(sim),
       base_(truth, sim.encoder_counts_per_rev),
       loop_(control_model, loop),
-      measured_(control_model.geometry, sim.measured_velocity_window),
+      measured_(estimatorParameters(sim)),
       controllers_{{SimulatedMotorController(sim.right_node_id, sim.watchdog_timeout),
                     SimulatedMotorController(sim.left_node_id, sim.watchdog_timeout)}},
+      transmitters_{
+          {FeedbackTransmitter(seeded(sim.send, 0)), FeedbackTransmitter(seeded(sim.send, 1))}},
       step_ns_(std::llround(1e9 / sim.inner_rate)),
       steps_per_feedback_(stepsPer(sim.inner_rate, sim.feedback_rate)),
       steps_per_control_(stepsPer(sim.inner_rate, sim.control_rate)) {
-  sampleFeedback(true);  // the first sample of each wheel starts the window
+  sampleFeedback();  // the first sample of each wheel starts the window
 }
 
-void ClosedLoopSimulation::sampleFeedback(bool baseline) {
+void ClosedLoopSimulation::sampleFeedback() {
   const std::array<int32_t, 2> ticks = base_.encoderTicks();
-  const Eigen::Vector2d phi(ticks[0] / base_.ticksPerRadian(0), ticks[1] / base_.ticksPerRadian(1));
-  measured_.addSample(phi, now_ns_, baseline);
+  for (int i = 0; i < 2; ++i) {
+    protocol::EncoderFeedback content;
+    content.ticks = ticks[i];
+    transmitters_[i].sample(content, now_ns_);
+  }
+  deliverFeedback();
+}
+
+void ClosedLoopSimulation::deliverFeedback() {
+  for (int i = 0; i < 2; ++i) {
+    protocol::EncoderFeedback frame;
+    while (transmitters_[i].take(now_ns_, frame)) {
+      Received& r = received_[i];
+      r.phi = frame.ticks / base_.ticksPerRadian(i);
+      r.counter = controllers_[i].feedback(frame.ticks, 0.0).counter;
+      controllers_[i].feedbackSent();  // +1 per frame that left
+      r.stamp_ns = now_ns_;
+      ++r.sequence;
+    }
+  }
+}
+
+void ClosedLoopSimulation::silenceTransmitter(int i, double duration) {
+  transmitters_[i].silence(now_ns_, now_ns_ + std::llround(1e9 * duration));
 }
 
 ClosedLoopSample ClosedLoopSimulation::step(const Eigen::Vector2d& V_target) {
@@ -96,9 +142,18 @@ ClosedLoopSample ClosedLoopSimulation::step(const Eigen::Vector2d& V_target) {
   in.V_target = V_target;
   in.has_command = true;
   in.command_age = 0.0;
-  in.controllers_online = {{true, true}};
+  const int64_t timeout_ns = std::llround(1e9 * sim_.feedback_timeout);
+  for (int i = 0; i < 2; ++i) {
+    const Received& r = received_[i];
+    if (r.sequence != fed_sequence_[i]) {
+      measured_.addSample(i, r.phi, r.counter, r.stamp_ns, fed_sequence_[i] == 0);
+      fed_sequence_[i] = r.sequence;
+    }
+    in.controllers_online[i] = r.sequence > 0 && now_ns_ - r.stamp_ns <= timeout_ns;
+  }
   in.W_meas = measured_.speeds();
-  in.W_meas_lag = measured_.lag();
+  in.W_meas_lag = measured_.lags();
+  in.W_meas_valid = measured_.valid();
   in.dt = controlPeriod();
   const BaseControlOutput out = loop_.step(in);
 
@@ -123,6 +178,7 @@ ClosedLoopSample ClosedLoopSimulation::step(const Eigen::Vector2d& V_target) {
   sample.W_meas = out.W_meas;
   sample.E = out.E;
   sample.state = out.state;
+  sample.W_meas_valid = in.W_meas_valid;
   sample.W = base_.wheelSpeeds();
   for (int64_t k = 0; k < steps_per_control_; ++k) {
     std::array<BridgeMode, 2> mode;
@@ -135,7 +191,11 @@ ClosedLoopSample ClosedLoopSimulation::step(const Eigen::Vector2d& V_target) {
     base_.step(mode, E, 1.0 / sim_.inner_rate);
     ++steps_;
     now_ns_ = steps_ * step_ns_;
-    if (steps_ % steps_per_feedback_ == 0) sampleFeedback(false);
+    if (steps_ % steps_per_feedback_ == 0) {
+      sampleFeedback();
+    } else {
+      deliverFeedback();
+    }
   }
   return sample;
 }

@@ -82,7 +82,9 @@ std::vector<std::string> SpeedLimiterParameters::validate(const std::string& pre
 SpeedLimiter::SpeedLimiter(const SpeedLimiterParameters& params) : params_(params) {}
 
 void SpeedLimiter::reset(double velocity) {
-  v_ = velocity;
+  // Never a state outside the limits: the reference the limiter restarts from is the one the
+  // next periods ramp from, so a measured (or garbage) speed beyond them must not become it.
+  v_ = std::isfinite(velocity) ? clampVelocity(velocity) : 0.0;
   a_ = 0.0;
   status_ = LimiterStatus::kOk;
 }
@@ -173,8 +175,11 @@ Eigen::Vector2d TwistLimiter::limit(const Eigen::Vector2d& V_target, double dt) 
 }
 
 void TwistLimiter::reset(const Eigen::Vector2d& V) {
-  linear_.reset(V(0));
-  angular_.reset(V(1));
+  // Inside both velocity limits (one common scale with preserve_turning_radius), 0 if not finite.
+  Eigen::Vector2d V_in = V.allFinite() ? V : Eigen::Vector2d::Zero();
+  if (params_.preserve_turning_radius) V_in *= turningRadiusScale(V_in);
+  linear_.reset(V_in(0));
+  angular_.reset(V_in(1));
   status_ = LimiterStatus::kOk;
 }
 

@@ -74,6 +74,7 @@ void readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
 bool loadLoopParameters(const ros::NodeHandle& pnh, BaseControlLoopParameters& p) {
   p.cmd_vel_timeout = readParam(pnh, "cmd_vel_timeout", p.cmd_vel_timeout);
   p.standstill_speed = readParam(pnh, "standstill_speed", p.standstill_speed);
+  p.stop_time = readParam(pnh, "stop_time", p.stop_time);
   readAxisLimits(pnh, "linear/x", p.limits.linear);
   readAxisLimits(pnh, "angular/z", p.limits.angular);
   p.limits.preserve_turning_radius = readParam(pnh, "preserve_turning_radius", false);
@@ -98,7 +99,8 @@ struct Config {
   BaseControlLoopParameters loop;
   double counts_per_rev = 0;  ///< encoder/counts_per_revolution
   double control_rate = 0;    ///< ~control_rate [Hz]
-  double window = 0;          ///< ~measured_velocity_window [s]
+  /// ~measured_velocity_window [s], ~measured_velocity_min_samples; gap = can/feedback_timeout
+  WheelSpeedEstimatorParameters measured;
   bool publish_cmd = false;   ///< ~publish_cmd
   int realtime_priority = 0;  ///< ~realtime_priority: SCHED_FIFO 1..99 of the socket thread; 0 off
   /// robot_model/identified (doc/identification.md): M_V, B_V that override robot_model's.
@@ -129,7 +131,14 @@ bool loadConfig(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, Config& c
   ok = loadDriveGeometry(nh, c.drive) && ok;
   ok = loadIdentifiedDynamics(nh, c.identified, c.M_identified, c.B_identified) && ok;
   ok = readPositive(pnh, "control_rate", 100.0, c.control_rate) && ok;
-  ok = readPositive(pnh, "measured_velocity_window", 0.02, c.window) && ok;
+  c.measured.window = readParam(pnh, "measured_velocity_window", c.measured.window);
+  c.measured.min_samples = readParam(pnh, "measured_velocity_min_samples", c.measured.min_samples);
+  c.measured.gap = c.link.feedback_timeout;  // a wheel silent this long is offline: a gap
+  ParameterCheck measured(keyPrefix(pnh, ""));
+  measured.positive("measured_velocity_window", c.measured.window);
+  measured.inRange("measured_velocity_min_samples", c.measured.min_samples, 2,
+                   static_cast<int64_t>(WheelSpeedEstimator::kCapacity));
+  ok = reportInvalid(measured.errors()) && ok;
   c.publish_cmd = readParam(pnh, "publish_cmd", false);
   c.realtime_priority = readParam(pnh, "realtime_priority", 0);
   ok = loadLoopParameters(pnh, c.loop) && ok;
@@ -218,23 +227,30 @@ struct Rates {
   }
 };
 
-/// Measurement side: new sample pairs → wheel_states and MeasuredWheelSpeeds.
+/// Measurement side: each wheel's newest sample → its WheelSpeedEstimator (on its own counter
+/// and stamps); sample pairs → wheel_states.
 struct FeedbackInput {
-  FeedbackInput(const TicksPerRadian& ticks_per_rad, const DiffDriveGeometry& geometry,
-                double window_s)
-      : tpr(ticks_per_rad), measured(geometry, window_s) {}
+  FeedbackInput(const TicksPerRadian& ticks_per_rad, const WheelSpeedEstimatorParameters& params)
+      : tpr(ticks_per_rad), measured(params) {}
   TicksPerRadian tpr;
   MeasuredWheelSpeeds measured;
   WheelStatesAssembler assembler;
   WheelStates states;
-  /// True when a new wheel_states message is in `states` (and went into `measured`).
+  std::array<uint64_t, 2> sequence{{0, 0}}, baselines{{0, 0}};
+  /// True when a new wheel_states message is in `states`.
   bool update(const MotorDriver& driver, int64_t now_real_ns) {
-    if (!assembler.update(driver, tpr, now_real_ns, states)) return false;
-    const WheelChannelState r = driver.right(), l = driver.left();
-    const Eigen::Vector2d phi(r.position_ticks / tpr.right, l.position_ticks / tpr.left);
-    measured.addSample(phi, std::max(r.stamp_real_ns, l.stamp_real_ns),
-                       states.right.baseline || states.left.baseline);
-    return true;
+    const std::array<WheelChannelState, 2> wheel{{driver.right(), driver.left()}};
+    const std::array<double, 2> ticks_per_rad{{tpr.right, tpr.left}};
+    for (int i = 0; i < 2; ++i) {
+      const WheelChannelState& w = wheel[i];
+      if (w.sequence == sequence[i]) continue;
+      // A baseline among the samples since the last period restarts the estimate.
+      measured.addSample(i, static_cast<double>(w.position_ticks) / ticks_per_rad[i], w.counter,
+                         w.stamp_real_ns, w.baselines != baselines[i]);
+      sequence[i] = w.sequence;
+      baselines[i] = w.baselines;
+    }
+    return assembler.update(driver, tpr, now_real_ns, states);
   }
 };
 
@@ -251,7 +267,8 @@ BaseControlInput loopInput(const CommandInput& cmd, const MotorDriver& driver,
   in.controllers_online = {{driver.right().online(now_real_ns) && !conflict,
                             driver.left().online(now_real_ns) && !conflict}};
   in.W_meas = measured.speeds();
-  in.W_meas_lag = measured.lag();
+  in.W_meas_lag = measured.lags();
+  in.W_meas_valid = measured.valid();
   in.dt = dt;
   return in;
 }
@@ -409,11 +426,17 @@ void addDiagnostics(diagnostic_updater::Updater& d, const MotorDriver& driver,
     }
   });
   d.add("Control loop", [&](diagnostic_updater::DiagnosticStatusWrapper& s) {
-    s.summary(DiagnosticStatus::OK, last.timed_out ? "cmd_vel timed out" : "running");
+    if (last.state == BaseControlState::runaway) {
+      s.summary(DiagnosticStatus::ERROR,
+                "runaway: the wheels kept turning after the stop; both braked until at rest");
+    } else {
+      s.summary(DiagnosticStatus::OK, last.timed_out ? "cmd_vel timed out" : "running");
+    }
     s.add("state", toString(last.state));
     s.add("periods", loop.status().steps);
     s.add("overruns", counters.overruns);
     s.add("offline events", loop.status().offline_events);
+    s.add("runaway events", loop.status().runaway_events);
     s.add("rejected cmd_vel", cmd.rejected);
     s.add("saturated right", last.saturated[0]);
     s.add("saturated left", last.saturated[1]);
@@ -451,6 +474,12 @@ void logEvents(const BaseControlOutput& out, const MotorDriver& driver, int64_t 
               driver.left().online(now_real_ns) ? "online" : "OFFLINE",
               driver.busConflict(now_real_ns) ? ", bus conflict" : "",
               reactionText(params.on_controller_loss));
+  }
+  if (out.events.runaway) {
+    ROS_ERROR(
+        "base_controller: runaway: V_ref has been 0 for %.2f s and the wheels still turn "
+        "(right %.2f, left %.2f rad/s, not decaying): braking both until at rest",
+        params.stop_time, out.W_meas(0), out.W_meas(1));
   }
   if (out.events.timed_out) {
     ROS_WARN("base_controller: no cmd_vel for %.3f s: stopping", params.cmd_vel_timeout);
@@ -500,8 +529,7 @@ int main(int argc, char** argv) {
   BaseControlLoop loop(cfg.controlModel(), cfg.loop);
   if (cfg.identified)
     loop.setDynamics(cfg.M_identified, cfg.B_identified);  // robot_model/identified
-  FeedbackInput feedback(TicksPerRadian(cfg.robot, cfg.counts_per_rev), cfg.drive.geometry,
-                         cfg.window);
+  FeedbackInput feedback(TicksPerRadian(cfg.robot, cfg.counts_per_rev), cfg.measured);
   const MotorDriverConfig& link = cfg.link;
   MotorDriver driver(link);
   if (!driver.open()) {

@@ -1,7 +1,7 @@
 // BaseControlLoop: every branch of one control period (timeout, NaN, standstill, a lost
 // controller and its return, saturation, the forward prediction of the measurement), with the
-// expected numbers derived from the limiter and PI laws in the comments; and
-// MeasuredWheelSpeeds, the loop's measurement.
+// expected numbers derived from the limiter and PI laws in the comments; garbage measurements at
+// every transition (the reference stays inside the limits), and the runaway brake.
 #include "diff_drive_can/base_control_loop.h"
 
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/measured_wheel_speeds.h"
+#include "diff_drive_can/diff_drive_kinematics.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;
@@ -315,7 +315,7 @@ TEST(BaseControlLoop, MeasurementIsPredictedByTheReferenceAccelerationTimesItsLa
   // Ŵ = W_meas + ᵂT_V·V'_ref·lag = (0.1, 0.1) + (0.8/0.05)·0.01 = 0.1 + 0.16 = 0.26 rad/s.
   BaseControlInput in = command(0.3, 0.0);
   in.W_meas = Eigen::Vector2d(0.1, 0.1);
-  in.W_meas_lag = 0.01;
+  in.W_meas_lag = Eigen::Vector2d::Constant(0.01);
   const BaseControlOutput out = loop.step(in);
   EXPECT_NEAR(out.W_meas(0), 0.26, kMachineTol);
   EXPECT_NEAR(out.W_meas(1), 0.26, kMachineTol);
@@ -326,7 +326,7 @@ TEST(BaseControlLoop, MeasurementIsPredictedByTheReferenceAccelerationTimesItsLa
   BaseControlLoop turning(robot(), parameters());
   turning.step(command(0.0, 1.0));
   in = command(0.0, 1.0);
-  in.W_meas_lag = 0.01;
+  in.W_meas_lag = Eigen::Vector2d::Constant(0.01);
   const BaseControlOutput t = turning.step(in);
   EXPECT_NEAR(t.W_meas(0), 0.09, kMachineTol);
   EXPECT_NEAR(t.W_meas(1), -0.09, kMachineTol);
@@ -392,32 +392,164 @@ TEST(BaseControlLoop, ShorterTimeoutBetweenPeriodsAppliesToTheNextPeriod) {
   EXPECT_EQ(loop.status().timeouts, 1u);
 }
 
-TEST(MeasuredWheelSpeeds, ConstantSpeedsAreExactAndLagHalfTheWindow) {
-  // φ_D = 2·t, φ_E = −1·t rad at 100 Hz over a 0.02 s window: the window mean is exact for a
-  // constant twist and spans 2 samples of 0.01 s, so lag = 0.02/2 = 0.01 s.
-  const DiffDriveGeometry g;
-  MeasuredWheelSpeeds m(g, 0.02);
-  EXPECT_TRUE(m.speeds().isZero());
-  for (int k = 0; k <= 10; ++k) {
-    const double t = 0.01 * k;
-    m.addSample(Eigen::Vector2d(2.0 * t, -1.0 * t), static_cast<int64_t>(1e7) * k, k == 0);
-  }
-  EXPECT_NEAR(m.speeds()(0), 2.0, 1e-9);
-  EXPECT_NEAR(m.speeds()(1), -1.0, 1e-9);
-  EXPECT_NEAR(m.lag(), 0.01, 1e-12);
+namespace {
+
+/// The limits with both velocity limits on (0.6 m/s, 2 rad/s, as base_controller.yaml).
+BaseControlLoopParameters limitedParameters() {
+  BaseControlLoopParameters p = parameters();
+  p.limits.angular.has_velocity_limits = true;
+  p.limits.angular.max_velocity = 2.0;
+  p.limits.angular.min_velocity = -2.0;
+  p.limits.preserve_turning_radius = true;
+  return p;
 }
 
-TEST(MeasuredWheelSpeeds, BaselineRestartsWithoutAJump) {
-  const DiffDriveGeometry g;
-  MeasuredWheelSpeeds m(g, 0.02);
-  for (int k = 0; k <= 5; ++k) {
-    m.addSample(Eigen::Vector2d(1.0 * 0.01 * k, 1.0 * 0.01 * k), static_cast<int64_t>(1e7) * k,
-                k == 0);
+/// The largest |W_ref| the limits allow: (|v|max + |ω|max·b/2)/r = (0.6 + 2·0.15)/0.05 = 18 rad/s.
+double wheelSpeedBound(const BaseControlLoopParameters& p) {
+  const DiffDriveGeometry g = robot().geometry;
+  return (p.limits.linear.max_velocity + p.limits.angular.max_velocity * g.b / 2) /
+         std::min(g.r_D, g.r_E);
+}
+
+/// Measurements a broken link could deliver: the gap's displacement over a short window, the
+/// opposite sign, NaN, infinity.
+std::vector<Eigen::Vector2d> garbageMeasurements() {
+  return {Eigen::Vector2d(152.0, -26.0), Eigen::Vector2d(-152.0, 152.0), Eigen::Vector2d(1e6, 1e6),
+          Eigen::Vector2d(kNaN, 3.0), Eigen::Vector2d(kInf, -kInf)};
+}
+
+void expectWithinLimits(const BaseControlOutput& out, double bound, const std::string& what) {
+  EXPECT_LE(out.controller.W_ref.cwiseAbs().maxCoeff(), bound + 1e-9) << what;
+  EXPECT_TRUE(out.controller.W_ref.allFinite()) << what;
+  EXPECT_LE(std::abs(out.V_ref(0)), 0.6 + 1e-12) << what;
+  EXPECT_LE(std::abs(out.V_ref(1)), 2.0 + 1e-12) << what;
+}
+
+}  // namespace
+
+TEST(BaseControlLoop, GarbageMeasurementWhenComingBackOnlineKeepsTheReferenceInsideTheLimits) {
+  // Driving at 0.3 m/s, the left controller goes offline, and comes back with a measurement
+  // that is an artefact. The reference restarts from the measured motion, clamped into the
+  // limits; every period's |W_ref| stays ≤ 18 rad/s.
+  const BaseControlLoopParameters p = limitedParameters();
+  const double bound = wheelSpeedBound(p);
+  ASSERT_NEAR(bound, 18.0, 1e-12);
+  for (const Eigen::Vector2d& garbage : garbageMeasurements()) {
+    BaseControlLoop loop(robot(), p);
+    for (int k = 0; k < 100; ++k) loop.step(command(0.3, 0.0));
+    BaseControlInput in = command(0.3, 0.0);
+    in.controllers_online = {{true, false}};
+    for (int k = 0; k < 60; ++k) loop.step(in);
+    in.controllers_online = {{true, true}};
+    in.W_meas = garbage;
+    for (int k = 0; k < 200; ++k) {
+      const BaseControlOutput out = loop.step(in);
+      expectWithinLimits(out, bound, "back online, period " + std::to_string(k));
+      if (k == 0) EXPECT_TRUE(out.events.came_online);
+    }
   }
-  // The counters restart at 1000 rad (a controller reboot): not a 1000 rad step in 0.01 s.
-  m.addSample(Eigen::Vector2d(1000.0, 1000.0), 60000000, true);
-  EXPECT_TRUE(m.speeds().isZero());
-  EXPECT_EQ(m.lag(), 0.0);
-  m.addSample(Eigen::Vector2d(1000.01, 1000.01), 70000000, false);
-  EXPECT_NEAR(m.speeds()(0), 1.0, 1e-9);
+}
+
+TEST(BaseControlLoop, AWheelWithoutAMeasurementCountsAsOffline) {
+  // Online controllers, but the left wheel's estimator has no speed yet (the first samples
+  // after a gap): the loss reaction, and the loop comes online only with the measurement.
+  BaseControlLoop loop(robot(), limitedParameters());
+  BaseControlInput in = command(0.3, 0.0);
+  in.W_meas_valid = {{true, false}};
+  BaseControlOutput out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::offline);
+  EXPECT_TRUE(out.brake[0] && out.brake[1]);
+  in.W_meas_valid = {{true, true}};
+  out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::driving);
+  EXPECT_TRUE(out.events.came_online);
+}
+
+TEST(BaseControlLoop, GarbageMeasurementAfterATimeoutAndANewCommandKeepsTheReferenceInside) {
+  const BaseControlLoopParameters p = limitedParameters();
+  const double bound = wheelSpeedBound(p);
+  for (const Eigen::Vector2d& garbage : garbageMeasurements()) {
+    BaseControlLoop loop(robot(), p);
+    for (int k = 0; k < 100; ++k) loop.step(command(0.5, 1.0));
+    BaseControlInput stale = command(0.5, 1.0, 0.6);  // older than the 0.5 s timeout
+    stale.W_meas = garbage;
+    for (int k = 0; k < 50; ++k) expectWithinLimits(loop.step(stale), bound, "timed out");
+    BaseControlInput fresh = command(-0.6, -2.0);
+    fresh.W_meas = garbage;
+    for (int k = 0; k < 200; ++k) expectWithinLimits(loop.step(fresh), bound, "new command");
+  }
+}
+
+TEST(BaseControlLoop, GarbageMeasurementAcrossAReconfigurationKeepsTheReferenceInside) {
+  // Lower limits between two periods: the reference ramps down from the old ones (no jump),
+  // so it stays within the old limits' bound, and within the new one once the ramp is over
+  // ((0.6 − 0.3)/0.8 = 0.375 s, (2 − 1)/3 = 0.33 s: 38 periods).
+  const BaseControlLoopParameters p = limitedParameters();
+  BaseControlLoopParameters lower = p;
+  lower.limits.linear.max_velocity = 0.3;
+  lower.limits.linear.min_velocity = -0.3;
+  lower.limits.angular.max_velocity = 1.0;
+  lower.limits.angular.min_velocity = -1.0;
+  for (const Eigen::Vector2d& garbage : garbageMeasurements()) {
+    BaseControlLoop loop(robot(), p);
+    for (int k = 0; k < 200; ++k) loop.step(command(0.6, 0.0));
+    loop.setParameters(lower);
+    BaseControlInput in = command(0.6, 2.0);
+    in.W_meas = garbage;
+    for (int k = 0; k < 200; ++k) {
+      const BaseControlOutput out = loop.step(in);
+      const double bound = k < 38 ? wheelSpeedBound(p) : wheelSpeedBound(lower);
+      EXPECT_LE(out.controller.W_ref.cwiseAbs().maxCoeff(), bound + 1e-9) << k;
+    }
+  }
+}
+
+TEST(BaseControlLoop, WheelsThatKeepTurningAfterTheStopAreBrakedAsARunaway) {
+  // V_ref = 0 from the first period; the measured wheels keep turning at 5 rad/s. After
+  // stop_time (0.5 s) the check starts; 0.1 s later the speed has not fallen by 10 %: runaway,
+  // Brake = 1 and 0 V to both, one event. Once the measurement is below standstill: at rest.
+  BaseControlLoopParameters p = limitedParameters();
+  BaseControlLoop loop(robot(), p);
+  BaseControlInput in = command(0.0, 0.0);
+  in.W_meas = Eigen::Vector2d(5.0, -5.0);
+  int first_runaway = -1;
+  BaseControlOutput out;
+  for (int k = 0; k < 80; ++k) {
+    out = loop.step(in);
+    if (out.events.runaway) {
+      EXPECT_EQ(first_runaway, -1);
+      first_runaway = k;
+    }
+  }
+  // Period k ends at (k+1)·dt: the check starts after period 50 (0.51 s > 0.5 s), compares
+  // 0.1 s (10 periods) later, in period 60.
+  EXPECT_EQ(first_runaway, 60);
+  EXPECT_EQ(out.state, BaseControlState::runaway);
+  EXPECT_TRUE(out.brake[0] && out.brake[1]);
+  EXPECT_FALSE(out.enable);
+  EXPECT_TRUE(out.E.isZero());
+  EXPECT_EQ(loop.status().runaway_events, 1u);
+  in.W_meas = Eigen::Vector2d(0.01, 0.0);
+  out = loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::standstill);
+  // A NaN measurement at a zero reference never counts as decaying.
+  BaseControlLoop nan_loop(robot(), p);
+  in.W_meas = Eigen::Vector2d(kNaN, 0.0);
+  for (int k = 0; k < 80; ++k) out = nan_loop.step(in);
+  EXPECT_EQ(out.state, BaseControlState::runaway);
+}
+
+TEST(BaseControlLoop, MotionThatDecaysAfterTheStopIsNoRunaway) {
+  // A heavy robot rolling out: the measured speed falls by 20 % every 0.1 s (slower than the
+  // stop time, faster than the 10 % the check requires): never a runaway.
+  BaseControlLoop loop(robot(), limitedParameters());
+  BaseControlInput in = command(0.0, 0.0);
+  double w = 10.0;
+  for (int k = 0; k < 300; ++k) {
+    in.W_meas = Eigen::Vector2d(w, w);
+    const BaseControlOutput out = loop.step(in);
+    EXPECT_NE(out.state, BaseControlState::runaway) << k;
+    w *= std::pow(0.8, 0.1);  // ×0.8 per 10 periods
+  }
+  EXPECT_EQ(loop.status().runaway_events, 0u);
 }
