@@ -2,17 +2,22 @@
 // Data flow: command frames (0x200+id) → bridge mode and E per wheel → SimulatedBase (the
 // seed's state equation at a fixed inner rate) → encoder ticks and currents → feedback
 // frames (0x180+id) at feedback_rate and heartbeats (0x700+id) at heartbeat_rate, as a real
-// controller would. What each controller decides (watchdog, brake/coast/drive, status bits,
-// heartbeat) is SimulatedMotorController; this node is configuration and I/O. The true pose and
-// twist go out as nav_msgs/Odometry on `ground_truth` (and optionally tf world→ground_truth).
-// One thread: sleep until a frame or the next event, advance the model to now, drain the
-// socket, send what is due. Every time here is on the monotonic clock (*_mono_ns) but the
-// ground truth's stamp: the ROS time of the model state it carries (not of its publication, which
-// a stalled guest can delay by tens of ms).
+// controller would: the encoders are sampled on the controllers' own regular clock, and each
+// frame leaves through a FeedbackTransmitter, which can add what real controllers and USB
+// adapters do (~send_jitter_p99, ~burst_frames) and fall silent on request (~silence_right,
+// ~silence_left: std_msgs/Float64 seconds; the controller keeps obeying, its counter pauses). What
+// each controller decides (watchdog, brake/coast/drive, status bits, heartbeat) is
+// SimulatedMotorController; this node is configuration and I/O. The true pose and twist go out as
+// nav_msgs/Odometry on `ground_truth` (and optionally tf world→ground_truth). One thread: sleep
+// until a frame or the next event, advance the model to now, drain the socket, send what is due.
+// Every time here is on the monotonic clock (*_mono_ns) but the ground truth's stamp: the ROS time
+// of the model state it carries (not of its publication, which a stalled guest can delay by tens of
+// ms).
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <poll.h>
 #include <ros/ros.h>
+#include <std_msgs/Float64.h>
 #include <tf2_ros/transform_broadcaster.h>
 
 #include <algorithm>
@@ -21,6 +26,7 @@
 #include <ctime>
 
 #include "diff_drive_can/can_protocol.h"
+#include "diff_drive_can/feedback_transmitter.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/simulated_base.h"
@@ -37,6 +43,7 @@ struct SimConfig {
   double heartbeat_rate = 10.0;     ///< [Hz]
   double watchdog_timeout = 0.05;   ///< [s] no command this long → brake (the watchdog)
   double ground_truth_rate = 50.0;  ///< [Hz]
+  SendIrregularity send;            ///< ~send_jitter_p99 [s], ~burst_frames, ~send_seed
   bool publish_tf = false;
   std::string world_frame = "world";
   std::string ground_truth_frame = "ground_truth";
@@ -125,24 +132,37 @@ class ModelClock {
   int64_t sim_mono_ns_;
 };
 
-/// One feedback frame per controller with the model's ticks and currents now.
-void sendFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
-                  const SimulatedBase& sim) {
+/// Each controller samples its encoder and current now (the model's state) into its transmitter.
+void sampleFeedback(std::array<SimulatedMotorController, 2>& ctl,
+                    std::array<FeedbackTransmitter, 2>& tx, const SimulatedBase& sim,
+                    int64_t sample_mono_ns) {
   const auto ticks = sim.encoderTicks();
   const Eigen::Vector2d current = sim.currents();
+  for (int i = 0; i < 2; ++i) tx[i].sample(ctl[i].feedback(ticks[i], current(i)), sample_mono_ns);
+}
+
+/// The frames whose send time has come, each with the counter of the frames sent before it.
+void sendDueFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
+                     std::array<FeedbackTransmitter, 2>& tx, int64_t now_mono_ns) {
   for (int i = 0; i < 2; ++i) {
-    CanFrame out;
-    if (protocol::encodeFeedback(ctl[i].nodeId(), ctl[i].feedback(ticks[i], current(i)), out) ==
-            protocol::CodecStatus::ok &&
-        can.send(out) == SendResult::sent) {
-      ctl[i].feedbackSent();
+    protocol::EncoderFeedback fb;
+    while (tx[i].take(now_mono_ns, fb)) {
+      fb.counter = ctl[i].feedback(0, 0.0).counter;
+      CanFrame out;
+      if (protocol::encodeFeedback(ctl[i].nodeId(), fb, out) == protocol::CodecStatus::ok &&
+          can.send(out) == SendResult::sent) {
+        ctl[i].feedbackSent();
+      }
     }
   }
 }
 
 void sendHeartbeats(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
-                    double supply_voltage) {
-  for (SimulatedMotorController& c : ctl) {
+                    const std::array<FeedbackTransmitter, 2>& tx, double supply_voltage,
+                    int64_t now_mono_ns) {
+  for (int i = 0; i < 2; ++i) {
+    SimulatedMotorController& c = ctl[i];
+    if (tx[i].silent(now_mono_ns)) continue;  // a silent transmitter sends nothing
     CanFrame out;
     if (protocol::encodeHeartbeat(c.nodeId(), c.takeHeartbeat(supply_voltage), out) ==
         protocol::CodecStatus::ok) {
@@ -171,6 +191,10 @@ int main(int argc, char** argv) {
   cfg.publish_tf = readParam(pnh, "publish_tf", cfg.publish_tf);
   cfg.world_frame = readParam(pnh, "world_frame", cfg.world_frame);
   cfg.ground_truth_frame = readParam(pnh, "ground_truth_frame", cfg.ground_truth_frame);
+  cfg.send.jitter_p99 = readParam(pnh, "send_jitter_p99", cfg.send.jitter_p99);
+  cfg.send.burst_frames = readParam(pnh, "burst_frames", cfg.send.burst_frames);
+  cfg.send.seed = static_cast<uint64_t>(readParam(pnh, "send_seed", 1));
+  ok = reportInvalid(cfg.send.validate(keyPrefix(pnh))) && ok;
   if (ok) {
     ParameterCheck rates(keyPrefix(pnh));
     rates.atMost("feedback_rate", cfg.feedback_rate, cfg.inner_rate,
@@ -195,6 +219,30 @@ int main(int argc, char** argv) {
   ROS_INFO("motor_sim: simulating controllers %d (right) and %d (left) on %s", link.right_node_id,
            link.left_node_id, link.interface.c_str());
   GroundTruthPublisher truth(nh, cfg);
+  SendIrregularity left_send = cfg.send;
+  ++left_send.seed;  // the two controllers' delays are independent
+  std::array<FeedbackTransmitter, 2> tx{
+      {FeedbackTransmitter(cfg.send), FeedbackTransmitter(left_send)}};
+  if (cfg.send.jitter_p99 > 0.0 || cfg.send.burst_frames > 1) {
+    ROS_INFO("motor_sim: feedback sent after a delay of p99 %.1f ms, in bursts of %d",
+             1e3 * cfg.send.jitter_p99, cfg.send.burst_frames);
+  }
+  // Fault injection: the transmitter of one controller silent for the given seconds from now.
+  // The callbacks run in this thread (ros::spinOnce below), so tx needs no lock.
+  auto silencer = [&tx](int i) {
+    return [&tx, i](const std_msgs::Float64::ConstPtr& m) {
+      if (!(m->data > 0.0) || !std::isfinite(m->data)) {
+        ROS_ERROR("motor_sim: silence of %g s refused: must be a positive number", m->data);
+        return;
+      }
+      const int64_t now = monotonicNs();
+      tx[i].silence(now, now + static_cast<int64_t>(1e9 * m->data));
+      ROS_WARN("motor_sim: %s controller's transmitter silent for %.3f s (counter paused)",
+               i == 0 ? "right" : "left", m->data);
+    };
+  };
+  ros::Subscriber silence_right = pnh.subscribe<std_msgs::Float64>("silence_right", 1, silencer(0));
+  ros::Subscriber silence_left = pnh.subscribe<std_msgs::Float64>("silence_left", 1, silencer(1));
 
   SimulatedBase sim(robot, counts_per_rev);
   const int64_t feedback_ns = static_cast<int64_t>(1e9 / cfg.feedback_rate);
@@ -213,8 +261,14 @@ int main(int argc, char** argv) {
     // Sleep until a command frame arrives or the next event is due: a feedback, heartbeat or
     // ground-truth time, or a watchdog expiry. (Waking only for events keeps the simulator
     // cheap inside user-mode-linux, where every syscall is expensive.)
+    ros::spinOnce();  // the silence requests
     int64_t next_event_mono_ns =
         std::min({next_feedback_mono_ns, next_heartbeat_mono_ns, next_truth_mono_ns});
+    for (const FeedbackTransmitter& t : tx) {
+      int64_t send_mono_ns = 0;
+      if (t.nextSendTime(send_mono_ns))
+        next_event_mono_ns = std::min(next_event_mono_ns, send_mono_ns);
+    }
     for (const SimulatedMotorController& c : ctl) {
       int64_t expiry_mono_ns = 0;
       if (c.watchdogExpiry(expiry_mono_ns)) {
@@ -230,6 +284,17 @@ int main(int argc, char** argv) {
       nanosleep(&timeout, nullptr);
     }
     const int64_t now_mono_ns = monotonicNs();
+    // The controllers sample on their own clock, at every feedback period that has passed
+    // (the model advanced to each), then the model goes on to now; after a stall longer than
+    // kMaxFeedbackBacklog periods the schedule restarts from now.
+    if (now_mono_ns - next_feedback_mono_ns > kMaxFeedbackBacklog * feedback_ns) {
+      next_feedback_mono_ns = now_mono_ns;
+    }
+    while (next_feedback_mono_ns <= now_mono_ns) {
+      clock.advanceTo(next_feedback_mono_ns, mode, E);
+      sampleFeedback(ctl, tx, sim, next_feedback_mono_ns);
+      next_feedback_mono_ns += feedback_ns;
+    }
     clock.advanceTo(now_mono_ns, mode, E);  // with the bridge state that held until now
 
     // Commands, then the bridges from now on.
@@ -248,15 +313,12 @@ int main(int argc, char** argv) {
       E(i) = bridge.voltage;
     }
 
-    // Heartbeat and feedback frames (feedback keeping its average rate through short stalls).
+    // Heartbeat and the feedback frames due (sampled above, on schedule).
     // The heartbeat first: at start-up the base hears `boot` before the first sample.
     if (due(now_mono_ns, heartbeat_ns, 0, next_heartbeat_mono_ns)) {
-      sendHeartbeats(can, ctl, robot.supply_voltage);
+      sendHeartbeats(can, ctl, tx, robot.supply_voltage, now_mono_ns);
     }
-    if (due(now_mono_ns, feedback_ns, kMaxFeedbackBacklog, next_feedback_mono_ns)) {
-      clock.advanceTo(monotonicNs(), mode, E);  // sample late: the kernel stamps the send
-      sendFeedback(can, ctl, sim);
-    }
+    sendDueFeedback(can, ctl, tx, now_mono_ns);
     if (due(now_mono_ns, truth_ns, 0, next_truth_mono_ns))
       truth.publish(sim.state(), clock.modelMonoNs());
   }

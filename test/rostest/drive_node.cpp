@@ -193,8 +193,15 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
   // of the whole guest can slow the robot itself for a moment; odometry must follow it.)
   EXPECT_NEAR(v_odom, v_truth, kTwistTol * v);
   EXPECT_NEAR(w_odom, w_truth, kTwistTol * std::abs(w));
-  EXPECT_NEAR(v_truth, v, 0.1 * v) << "the robot did not hold the commanded twist at all";
-  EXPECT_NEAR(w_truth, w, 0.1 * std::abs(w));
+  // And the robot itself holds the command: its true twist, averaged over that second of
+  // steady state, within 2 % (the measured wheel speeds the loop closes on are unbiased under
+  // irregular feedback: drive_constant_twist.test has motor_sim send with jitter).
+  EXPECT_NEAR(v_truth, v, kTwistTol * v) << "the robot does not hold the commanded speed";
+  EXPECT_NEAR(w_truth, w, kTwistTol * std::abs(w)) << "the robot does not hold the turn rate";
+  std::fprintf(stderr,
+               "drive_node: over 1 s: truth (%.4f, %.4f), odometry (%.4f, %.4f), "
+               "command (%.4f, %.4f)\n",
+               v_truth, w_truth, v_odom, w_odom, v, w);
   truth_.record(false);
   odom_.record(false);
   stopAndWait();

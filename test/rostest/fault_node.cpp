@@ -18,6 +18,7 @@
 #include <net/if.h>
 #include <poll.h>
 #include <ros/ros.h>
+#include <std_msgs/Float64.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -416,10 +417,10 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   std::fprintf(stderr, "fault_node: the left controller was silent for %.3f s\n", silence);
   // The fault is the one the test claims: at least the 0.6 s (less 50 ms of the
   // injection's batch timing), and not a different, much longer one. The upper bound allows for
-  // guest stalls around the drop's removal (measured 0.801 s once in CI); a longer silence is
-  // a harder fault for the 2 cm / 1° target below, not an easier one.
+  // guest stalls around the drop's removal (measured 0.801 s and 0.998 s in the guest); a longer
+  // silence is a harder fault for the 2 cm / 1° target below, not an easier one.
   EXPECT_GT(silence, 0.55);
-  EXPECT_LT(silence, 1.0);
+  EXPECT_LT(silence, 1.5);
   // While the left one was silent the base sent Brake = 1 to both.
   const auto right = commandsTo(kRight), left = commandsTo(kLeft);
   const auto braked = [](const std::vector<protocol::VoltageCommand>& cs) {
@@ -438,6 +439,65 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
   driveFurther(0.1);
   stopAndExpectNothingLost(0.02);
+}
+
+// A controller whose transmitter is blocked for 0.6 s while it keeps running and obeying (it
+// brakes on the base's loss reaction), and whose counter pauses meanwhile: its first frame
+// afterwards carries counter + 1 over 0.6 s of motion (motor_sim ~silence_left). An
+// independent controller implementation found this spinning the robot out: left_speed_ref
+// +26 then +152 rad/s, −8.6 rad/s of turn 2 s after cmd_vel ended. Now: in every period
+// |W_ref| within what the limits allow, (v_max + ω_max·b/2)/r, and the robot at rest 0.5 s +
+// the braking time v/|a_min| after the command ends.
+TEST_F(FaultTest, SilentTransmitterWithAPausedCounterNeverSpinsOut) {
+  double r = 0, b = 0, v_max = 0, w_max = 0, a_min = 0;
+  ASSERT_TRUE(nh_.getParam("robot_model/geometry/wheel_radius_left", r));
+  ASSERT_TRUE(nh_.getParam("robot_model/geometry/wheel_separation", b));
+  ASSERT_TRUE(nh_.getParam("base_controller/linear/x/max_velocity", v_max));
+  ASSERT_TRUE(nh_.getParam("base_controller/angular/z/max_velocity", w_max));
+  ASSERT_TRUE(nh_.getParam("base_controller/linear/x/min_acceleration", a_min));
+  const double bound = (v_max + w_max * b / 2) / r;
+  const double stop_within = 0.5 + kSpeed / std::abs(a_min);
+  std::fprintf(stderr, "fault_node: |W_ref| bound %.2f rad/s, at rest within %.3f s\n", bound,
+               stop_within);
+  driveToSpeed();
+  state_.record(true);
+  ros::Publisher silence = nh_.advertise<std_msgs::Float64>("motor_sim/silence_left", 1, true);
+  std_msgs::Float64 seconds;
+  seconds.data = 0.6;
+  silence.publish(seconds);
+  // The base sees the left controller go offline, and back.
+  ASSERT_TRUE(waitFor([&] { return !state_.get().enable; }, kUmlTimeout)) << "never offline";
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout)) << "never back";
+  ros::WallDuration(1.0).sleep();  // 1 s more of the command
+  v_ = 0.0;
+  const ros::Time stopped = ros::Time::now();
+  ASSERT_TRUE(
+      waitFor([&] { return truth_.n() > 0 && (truth_.get().header.stamp - stopped).toSec() > 2.0; },
+              kUmlTimeout));
+  double worst = 0.0;
+  size_t periods = 0;
+  for (const diff_drive_can::ControllerState& c : state_.recorded()) {
+    worst = std::max({worst, std::abs(c.right_speed_ref), std::abs(c.left_speed_ref)});
+    ++periods;
+  }
+  std::fprintf(stderr, "fault_node: largest |W_ref| %.3f rad/s over %zu periods\n", worst, periods);
+  EXPECT_GT(periods, 100u);
+  EXPECT_LE(worst, bound + 1e-6);
+  double v_after = 0.0, w_after = 0.0;
+  size_t after = 0;
+  for (const nav_msgs::Odometry& m : truth_.recorded()) {
+    if ((m.header.stamp - stopped).toSec() < stop_within) continue;
+    v_after = std::max(v_after, std::abs(m.twist.twist.linear.x));
+    w_after = std::max(w_after, std::abs(m.twist.twist.angular.z));
+    ++after;
+  }
+  std::fprintf(stderr,
+               "fault_node: from %.3f s after the stop: |v| <= %.4f m/s, |w| <= %.4f rad/s "
+               "(%zu ground-truth samples)\n",
+               stop_within, v_after, w_after, after);
+  EXPECT_GT(after, 10u);
+  EXPECT_LT(v_after, 0.01);
+  EXPECT_LT(w_after, 0.05);
 }
 
 // Row 2: vcan0 down for 2 s, then up, dropped the 52 mm rolled during the outage (5 cm).

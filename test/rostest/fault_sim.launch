@@ -4,10 +4,11 @@
      half a second is seen in /diagnostics), and motor_sim respawned when killed. The watchdog and
      the feedback rate are those of drive_sim.launch (user-mode-linux's stalls). -->
 <launch>
+  <arg name="feedback_rate" default="100"/>
   <include file="$(find diff_drive_can)/launch/sim.launch">
     <arg name="can_interface" value="vcan0"/>
     <arg name="robot_state_publisher" value="false"/>
-    <arg name="feedback_rate" value="100"/>
+    <arg name="feedback_rate" value="$(arg feedback_rate)"/>
     <arg name="watchdog_timeout" value="0.3"/>
     <arg name="motor_sim_respawn" value="true"/>
   </include>
