@@ -46,6 +46,7 @@ add_library(diff_drive_can_core
   src/core/feedback_plausibility.cpp
   src/core/frames.cpp
   src/core/identification.cpp
+  src/core/bus_record.cpp
   src/core/wheel_speed_estimator.cpp
   src/core/odometry.cpp
   src/core/online_identification.cpp
@@ -93,7 +94,7 @@ target_link_libraries(diff_drive_can_ros diff_drive_can_socketcan diff_drive_can
                       diff_drive_can_core ${catkin_LIBRARIES})
 
 # Nodes: src/nodes/<name>_node.cpp → <name>.
-set(NODES base_controller can_driver excite identify_online motor_sim odometry)
+set(NODES base_controller bus_recorder can_driver excite identify_online motor_sim odometry)
 foreach(name ${NODES})
   add_executable(${name} src/nodes/${name}_node.cpp)
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
@@ -136,7 +137,7 @@ catkin_install_python(PROGRAMS
 if(CATKIN_ENABLE_TESTING)
   # Unit tests of the core, its loaders and the CAN layer: test/unit/<name>.cpp → gtest <name>.
   foreach(name
-      base_control_loop_test can_dbc_test can_protocol_test closed_loop_simulation_test
+      base_control_loop_test bus_record_test can_dbc_test can_protocol_test closed_loop_simulation_test
       dynamics_test efforts_test
       feedback_plausibility_test identification_test kinematics_test motor_driver_test
       odometry_test online_identification_test parameter_check_test robot_constraints_test
@@ -160,6 +161,13 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(wheel_state_conversion_test ${PROJECT_NAME}_generate_messages_cpp)
   target_link_libraries(wheel_state_conversion_test diff_drive_can_ros)
   # The live parameters' names and conversions against the generated BaseControllerConfig.
+  # Identification from bus times, end to end on vcan0 (roslaunch identify.launch inside it).
+  catkin_add_gtest(identify_bus_times_test test/unit/identify_bus_times_test.cpp)
+  target_link_libraries(identify_bus_times_test diff_drive_can_config diff_drive_can_core
+                        gtest_main)
+  target_compile_definitions(identify_bus_times_test PRIVATE
+                             PACKAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  add_dependencies(identify_bus_times_test identify bus_recorder can_driver excite motor_sim)
   catkin_add_gtest(loop_reconfigure_test test/unit/loop_reconfigure_test.cpp)
   add_dependencies(loop_reconfigure_test ${PROJECT_NAME}_gencfg)
   target_link_libraries(loop_reconfigure_test diff_drive_can_ros gtest_main)

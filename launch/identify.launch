@@ -1,11 +1,15 @@
-<!-- Identification run: can_driver (the bus, wheel_voltages in, wheel_states out) and excite
-     (the bounded multi-sine, recording into `bag`), with motor_sim behind the bus when
-     sim:=true. Never together with base.launch: one node commands the bus.
+<!-- Identification run: can_driver (the bus, wheel_voltages in, wheel_states out), excite
+     (the bounded multi-sine, recording its topics into `bag`) and bus_recorder (every frame on
+     the bus with its kernel stamp into `candump`, what identify fits), with motor_sim behind
+     the bus when sim:=true (simulating `truth_model` when given, else robot_model). Never
+     together with base.launch: one node commands the bus.
      Real robot: roslaunch diff_drive_can identify.launch can_interface:=can0
-                 robot_model:=/path/robot.yaml bag:=/tmp/ident.bag i_am_free_to_move:=true
-     then run the identify tool on the bag (doc/identification.md). -->
+                 robot_model:=/path/robot.yaml candump:=/tmp/ident.candump i_am_free_to_move:=true
+     then run the identify tool on the candump log (doc/identification.md). -->
 <launch>
   <arg name="bag" default="/tmp/identification.bag"/>
+  <arg name="candump" default="/tmp/identification.candump"/>
+  <arg name="truth_model" default=""/>  <!-- sim:=true: the robot motor_sim simulates -->
   <arg name="can_interface" default="can0"/>
   <arg name="robot_model" default="$(find diff_drive_can)/config/robot.yaml"/>
   <arg name="limits" default="$(find diff_drive_can)/config/base_controller.yaml"/>
@@ -25,8 +29,13 @@
     <param name="can/feedback_timeout" value="0.5"/>
     <node pkg="diff_drive_can" type="motor_sim" name="motor_sim" required="true" output="screen">
       <param name="watchdog_timeout" value="$(arg watchdog_timeout)"/>
+      <rosparam if="$(eval truth_model != '')" command="load" file="$(arg truth_model)"
+                ns="robot_model"/>
     </node>
   </group>
+  <node pkg="diff_drive_can" type="bus_recorder" name="bus_recorder" output="screen">
+    <param name="file" value="$(arg candump)"/>
+  </node>
   <node pkg="diff_drive_can" type="can_driver" name="can_driver" required="true" output="screen"/>
   <node pkg="diff_drive_can" type="excite" name="excite" required="true" output="screen">
     <rosparam command="load" file="$(arg limits)" ns="limits"/>

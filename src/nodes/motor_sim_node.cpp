@@ -132,6 +132,23 @@ class ModelClock {
   int64_t sim_mono_ns_;
 };
 
+/// A command frame and the time it arrived [ns, monotonic].
+struct Arrival {
+  CanFrame frame;
+  int64_t t_mono_ns;
+};
+constexpr int kMaxArrivals = 64;  ///< frames drained per wake-up
+
+/// The bridges from t_mono_ns on (watchdog, Brake, Enable: SimulatedMotorController::update).
+void updateBridges(std::array<SimulatedMotorController, 2>& ctl, const SimulatedBase& sim,
+                   int64_t t_mono_ns, std::array<BridgeMode, 2>& mode, Eigen::Vector2d& E) {
+  for (int i = 0; i < 2; ++i) {
+    const BridgeCommand bridge = ctl[i].update(t_mono_ns, sim.saturated()[i]);
+    mode[i] = bridge.mode;
+    E(i) = bridge.voltage;
+  }
+}
+
 /// Each controller samples its encoder and current now (the model's state) into its transmitter.
 void sampleFeedback(std::array<SimulatedMotorController, 2>& ctl,
                     std::array<FeedbackTransmitter, 2>& tx, const SimulatedBase& sim,
@@ -181,7 +198,11 @@ int main(int argc, char** argv) {
   MotorDriverConfig link;
   double counts_per_rev = 0;
   SimConfig cfg;
-  bool ok = loadRobotModel(nh, robot);
+  // The simulated robot: ~robot_model when given (a robot other than the one the base's
+  // configuration describes, e.g. for identification tests), else robot_model.
+  const bool own_model = pnh.hasParam("robot_model");
+  bool ok = loadRobotModel(own_model ? pnh : nh, robot);
+  if (own_model) ROS_INFO("motor_sim: simulating the robot of ~robot_model, not robot_model");
   ok = loadCanLink(nh, link, counts_per_rev) && ok;
   ok = readPositive(pnh, "inner_rate", cfg.inner_rate, cfg.inner_rate) && ok;
   ok = readPositive(pnh, "feedback_rate", cfg.feedback_rate, cfg.feedback_rate) && ok;
@@ -284,34 +305,48 @@ int main(int argc, char** argv) {
       nanosleep(&timeout, nullptr);
     }
     const int64_t now_mono_ns = monotonicNs();
-    // The controllers sample on their own clock, at every feedback period that has passed
-    // (the model advanced to each), then the model goes on to now; after a stall longer than
-    // kMaxFeedbackBacklog periods the schedule restarts from now.
-    if (now_mono_ns - next_feedback_mono_ns > kMaxFeedbackBacklog * feedback_ns) {
-      next_feedback_mono_ns = now_mono_ns;
-    }
-    while (next_feedback_mono_ns <= now_mono_ns) {
-      clock.advanceTo(next_feedback_mono_ns, mode, E);
-      sampleFeedback(ctl, tx, sim, next_feedback_mono_ns);
-      next_feedback_mono_ns += feedback_ns;
-    }
-    clock.advanceTo(now_mono_ns, mode, E);  // with the bridge state that held until now
-
-    // Commands, then the bridges from now on.
+    const int64_t now_real_ns = realtimeNs();
+    // The command frames that arrived, each at its kernel receive stamp (the time it was on
+    // the bus, whenever this thread woke up), as a controller's hardware takes it.
     if (!can.status().sendable() && can.checkLink() == LinkState::up) can.recover();
-    CanFrame frame;
-    int64_t stamp_real_ns = 0;
-    for (int n = 0; n < 64; ++n) {
+    std::array<Arrival, kMaxArrivals> arrivals;
+    int n_arrivals = 0;
+    int64_t earliest_mono_ns = clock.modelMonoNs();
+    for (int n = 0; n < kMaxArrivals; ++n) {
+      CanFrame frame;
+      int64_t stamp_real_ns = 0;
       const ReceiveResult r = can.receive(frame, stamp_real_ns);
       if (r == ReceiveResult::would_block || r == ReceiveResult::failed) break;
       if (r != ReceiveResult::frame) continue;
-      for (SimulatedMotorController& c : ctl) c.receive(frame, now_mono_ns);
+      const int64_t t = now_mono_ns - std::max<int64_t>(0, now_real_ns - stamp_real_ns);
+      earliest_mono_ns = std::min(std::max(t, earliest_mono_ns), now_mono_ns);
+      arrivals[n_arrivals++] = Arrival{frame, earliest_mono_ns};
     }
-    for (int i = 0; i < 2; ++i) {
-      const BridgeCommand bridge = ctl[i].update(now_mono_ns, sim.saturated()[i]);
-      mode[i] = bridge.mode;
-      E(i) = bridge.voltage;
+    // The controllers sample on their own clock, every feedback period; after a stall longer
+    // than kMaxFeedbackBacklog periods the schedule restarts from now. Commands and samples in
+    // time order, the model advanced to each with the bridge state that held until then.
+    if (now_mono_ns - next_feedback_mono_ns > kMaxFeedbackBacklog * feedback_ns) {
+      next_feedback_mono_ns = now_mono_ns;
     }
+    int a = 0;
+    for (;;) {
+      const bool command = a < n_arrivals;
+      const bool sample = next_feedback_mono_ns <= now_mono_ns;
+      if (!command && !sample) break;
+      if (command && (!sample || arrivals[a].t_mono_ns <= next_feedback_mono_ns)) {
+        const int64_t t = arrivals[a].t_mono_ns;
+        clock.advanceTo(t, mode, E);
+        for (SimulatedMotorController& c : ctl) c.receive(arrivals[a].frame, t);
+        updateBridges(ctl, sim, t, mode, E);
+        ++a;
+      } else {
+        clock.advanceTo(next_feedback_mono_ns, mode, E);
+        sampleFeedback(ctl, tx, sim, next_feedback_mono_ns);
+        next_feedback_mono_ns += feedback_ns;
+      }
+    }
+    clock.advanceTo(now_mono_ns, mode, E);
+    updateBridges(ctl, sim, now_mono_ns, mode, E);  // the watchdog, from now on
 
     // Heartbeat and the feedback frames due (sampled above, on schedule).
     // The heartbeat first: at start-up the base hears `boot` before the first sample.

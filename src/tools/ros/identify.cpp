@@ -1,8 +1,11 @@
-// identify: M_V and B_V of the robot from a recorded run (rosbag), with the identification
-// core (identification.h). Reads the wheel states (diff_drive_can/WheelStates) and the voltages
-// (diff_drive_can/WheelVoltages from `excite`, or the voltages base_controller sent,
-// diff_drive_can/ControllerState), prints the fit, writes the `identified:` YAML fragment and
-// the validation segment (CSV, and a PNG through plot_identification.py).
+// identify: M_V and B_V of the robot from a recorded run, with the identification core
+// (identification.h). From the bus (--candump, preferred): bus_recorder's `candump -L` log of
+// every command and feedback frame with its kernel stamp, feedback timed by the controllers'
+// counter clock (bus_record.h). From ROS topics (--bag): the wheel states
+// (diff_drive_can/WheelStates) and the voltages (diff_drive_can/WheelVoltages from `excite`, or
+// diff_drive_can/ControllerState), stamped two hand-offs before the bus. Prints the fit, writes
+// the `identified:` YAML fragment and the validation segment (CSV, and a PNG through
+// plot_identification.py).
 #include <diff_drive_can/ControllerState.h>
 #include <diff_drive_can/WheelStates.h>
 #include <diff_drive_can/WheelVoltages.h>
@@ -19,6 +22,7 @@
 #include <iostream>
 #include <string>
 
+#include "diff_drive_can/bus_record.h"
 #include "diff_drive_can/identification.h"
 
 using namespace diff_drive_can;
@@ -31,7 +35,10 @@ constexpr double kMaxWheelSkew =
 void usage() {
   std::fprintf(
       stderr,
-      "Usage: identify --bag RUN.bag --model robot.yaml [options]\n"
+      "Usage: identify (--candump RUN.candump | --bag RUN.bag) --model robot.yaml [options]\n"
+      "  --candump FILE        bus_recorder's candump -L log (the bus times; preferred)\n"
+      "  --right-node N, --left-node N   node ids in the log (default 1, 2: config/can.yaml)\n"
+      "  --counts-per-rev N    encoder counts per motor revolution (default 2048)\n"
       "  --output FILE         write the identified: YAML fragment (default: print only)\n"
       "  --plot FILE.png       plot measured vs simulated V on the validation segment\n"
       "  --csv FILE.csv        write that segment as t,v_meas,w_meas,v_sim,w_sim\n"
@@ -44,6 +51,8 @@ void usage() {
       "                        segment with R2 below R (default 0.9) or worse than\n"
       "                        robot.yaml's model\n"
       "Example:\n"
+      "  identify --candump /tmp/ident.candump --model config/robot.yaml \\\n"
+      "           --output identified.yaml --plot /tmp/ident.png\n"
       "  identify --bag /tmp/ident.bag --model config/robot.yaml --output identified.yaml \\\n"
       "           --plot /tmp/ident.png\n"
       "Exit: 0 identified, 1 usage or I/O error, 2 refused (ill-conditioned, no better than\n"
@@ -111,10 +120,52 @@ bool readBag(const std::string& path, Run& run) {
   return true;
 }
 
+/// The run from bus_recorder's candump -L log: voltages at their bus times, encoder samples
+/// on the controllers' counter clocks.
+bool readCandump(const std::string& path, const RobotParameters& prior, BusRecordParameters bp,
+                 double counts_per_rev, Run& run) {
+  std::ifstream in(path);
+  if (!in) {
+    std::fprintf(stderr, "identify: cannot open %s\n", path.c_str());
+    return false;
+  }
+  std::vector<CandumpRecord> frames;
+  std::string line;
+  std::size_t bad = 0;
+  while (std::getline(in, line)) {
+    CandumpRecord rec;
+    if (parseCandumpLine(line, rec)) {
+      frames.push_back(rec);
+    } else if (!line.empty()) {
+      ++bad;
+    }
+  }
+  bp.ticks_per_rad = {{counts_per_rev * prior.motor_right.gear_ratio / (2.0 * M_PI),
+                       counts_per_rev * prior.motor_left.gear_ratio / (2.0 * M_PI)}};
+  const BusRecord r = busRecord(frames, bp);
+  run.encoders = r.encoders;
+  run.voltages = r.voltages;
+  run.voltage_source = path + " (command frames at their bus times)";
+  const BusRecordStats& s = r.stats;
+  std::printf(
+      "identify: %s: %zu frames (%zu commands, %zu feedback, %zu other, %zu unreadable "
+      "lines)\n",
+      path.c_str(), frames.size(), s.command_frames, s.feedback_frames, s.other_frames, bad);
+  for (int i = 0; i < 2; ++i) {
+    std::printf(
+        "  %s feedback: %zu segment(s), controller period %.4f ms, receive stamp after "
+        "sampling p99 %.1f ms\n",
+        i == 0 ? "right" : "left", s.segments[i], 1e3 * s.period[i], 1e3 * s.delay_p99[i]);
+  }
+  return true;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string bag_path, model_path, output, plot, csv, delay_arg = "auto";
+  std::string bag_path, candump_path, model_path, output, plot, csv, delay_arg = "auto";
+  BusRecordParameters bus;
+  double counts_per_rev = 2048;
   double min_validation_r2 = 0.9;
   IdentificationParameters params;
   for (int i = 1; i < argc; ++i) {
@@ -132,6 +183,14 @@ int main(int argc, char** argv) {
     }
     if (a == "--bag")
       bag_path = value();
+    else if (a == "--candump")
+      candump_path = value();
+    else if (a == "--right-node")
+      bus.right_node_id = static_cast<uint8_t>(std::atoi(value().c_str()));
+    else if (a == "--left-node")
+      bus.left_node_id = static_cast<uint8_t>(std::atoi(value().c_str()));
+    else if (a == "--counts-per-rev")
+      counts_per_rev = std::atof(value().c_str());
     else if (a == "--model")
       model_path = value();
     else if (a == "--output")
@@ -155,8 +214,16 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (bag_path.empty() || model_path.empty()) {
+  if (bag_path.empty() == candump_path.empty() || model_path.empty()) {
     usage();
+    return 1;
+  }
+  if (bus.right_node_id < 1 || bus.right_node_id > 127 || bus.left_node_id < 1 ||
+      bus.left_node_id > 127 || bus.right_node_id == bus.left_node_id || !(counts_per_rev > 0) ||
+      !std::isfinite(counts_per_rev)) {
+    std::fprintf(stderr,
+                 "identify: node ids must be two different numbers in 1..127 and "
+                 "--counts-per-rev a positive number\n");
     return 1;
   }
   for (const std::string& e : params.validate()) {
@@ -175,8 +242,13 @@ int main(int argc, char** argv) {
     return 1;
   }
   Run run;
-  if (!readBag(bag_path, run)) return 1;
-  std::printf("identify: %s: %zu wheel-state samples, %zu voltages from %s\n", bag_path.c_str(),
+  if (!candump_path.empty()) {
+    if (!readCandump(candump_path, prior, bus, counts_per_rev, run)) return 1;
+  } else if (!readBag(bag_path, run)) {
+    return 1;
+  }
+  const std::string source = candump_path.empty() ? bag_path : candump_path;
+  std::printf("identify: %s: %zu wheel-state samples, %zu voltages from %s\n", source.c_str(),
               run.encoders.size(), run.voltages.size(), run.voltage_source.c_str());
   if (run.offline > 0) std::printf("  %zu samples skipped: a controller offline\n", run.offline);
   if (run.skewed > 0) {
@@ -185,8 +257,9 @@ int main(int argc, char** argv) {
   }
   if (run.encoders.empty() || run.voltages.empty()) {
     std::fprintf(stderr,
-                 "identify: the bag needs diff_drive_can/WheelStates and "
-                 "WheelVoltages or ControllerState messages\n");
+                 "identify: the record needs feedback and voltages (a bag: "
+                 "diff_drive_can/WheelStates and WheelVoltages or ControllerState messages; a "
+                 "candump log: feedback and command frames of the two node ids)\n");
     return 1;
   }
 
@@ -251,7 +324,7 @@ int main(int argc, char** argv) {
   char date[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(date, sizeof date, "%Y-%m-%d %H:%M UTC", std::gmtime(&now));
-  const std::string yaml = identifiedYaml(r, date, bag_path);
+  const std::string yaml = identifiedYaml(r, date, source);
   if (refuse) {
     std::fflush(stdout);
     std::fprintf(stderr,
