@@ -10,8 +10,12 @@
 //   encoders: each feedback frame (0x180 + id) timed by its controller's counter clock, not by
 //             its receive stamp (which is late by the send delay, bursts, a loaded host): per
 //             wheel and per segment (split at receive gaps longer than `gap`), the unwrapped
-//             counter n, T̂ = LS slope of the stamps t_r on n, the floor a = min(t_r − T̂·n), and
-//             the sample time t_s = a + T̂·n (the frames with the least delay define it);
+//             counter n, T̂ = LS slope of the lower envelope of the stamps t_r on n (the least
+//             delayed frame of every 32), the floor a = min(t_r − T̂·n), and
+//             the sample time t_s = a + T̂·n (the frames with the least delay define it). The
+//             counter advances per frame *sent*: where a controller skipped frames (a blocked
+//             transmitter, a schedule restarted after a stall) the least delay of the frames
+//             after it steps up by whole periods; those frames are re-indexed by the step;
 //             the left wheel's angle is interpolated linearly to the right wheel's sample times.
 // Pure: records in, samples out; allocates (an offline tool's input, not the loop).
 #pragma once
@@ -30,7 +34,7 @@ struct BusRecordParameters {
   uint8_t right_node_id = 1;                    ///< can/right_node_id
   uint8_t left_node_id = 2;                     ///< can/left_node_id
   std::array<double, 2> ticks_per_rad{{0, 0}};  ///< encoder ticks per wheel radian (right, left)
-  double gap = 0.05;                     ///< [s] a receive gap longer than this splits a segment
+  double gap = 0.25;                     ///< [s] a receive gap longer than this splits a segment
   std::size_t min_segment_samples = 20;  ///< shorter segments are dropped (no clock fit)
 };
 
@@ -38,9 +42,10 @@ struct BusRecordParameters {
 struct BusRecordStats {
   std::size_t command_frames = 0, feedback_frames = 0, other_frames = 0;
   std::array<std::size_t, 2> segments{{0, 0}};
-  std::array<double, 2> period{{0, 0}};     ///< T̂ of the longest segment [s]
-  std::array<double, 2> delay_p99{{0, 0}};  ///< receive stamp − sample time, 99th pct. [s]
-  std::size_t paired = 0;                   ///< encoder samples with both wheels
+  std::array<double, 2> period{{0, 0}};       ///< T̂ of the longest segment [s]
+  std::array<double, 2> delay_p99{{0, 0}};    ///< receive stamp − sample time, 99th pct. [s]
+  std::array<std::size_t, 2> pauses{{0, 0}};  ///< counter pauses re-indexed
+  std::size_t paired = 0;                     ///< encoder samples with both wheels
 };
 
 struct BusRecord {

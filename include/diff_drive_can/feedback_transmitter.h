@@ -35,7 +35,8 @@ struct SendIrregularity {
 
 class FeedbackTransmitter {
  public:
-  static constexpr std::size_t kCapacity = 64;  ///< frames queued; beyond it the oldest is lost
+  static constexpr std::size_t kCapacity =
+      1024;  ///< frames queued (> 1 s at 1 kHz); beyond it the oldest is lost
 
   /// @pre irregularity.validate() is empty.
   explicit FeedbackTransmitter(const SendIrregularity& irregularity = SendIrregularity());

@@ -17,9 +17,81 @@ struct Feedback {
   double t_s;     ///< sample time [s], from the clock fit
 };
 
-/// Fits the counter clock of one wheel's frames, per segment; drops short segments.
+/// Frames a counter pause must outlast to be told from a burst of late frames (a burst ends
+/// with a frame that is on time; motor_sim's catch-up bursts are at most 10 frames).
+constexpr std::size_t kPauseWindow = 32;
+/// At the ends of a segment a pause is looked for in windows of at least this many frames.
+constexpr std::size_t kMinPauseWindow = 8;
+
+/// LS slope [s per count] of the lower envelope of the stamps on n over f[begin, end): in each
+/// block of kPauseWindow frames the one with the least delay under the period T0 (the delays'
+/// distribution changes with the load, its lower envelope does not), one common slope with an
+/// offset of its own per stretch between the re-indexed pauses `starts` (a pause leaves a
+/// fraction of a period). T0 when the envelope does not spread.
+double periodFit(const std::vector<Feedback>& f, std::size_t begin, std::size_t end, double T0,
+                 std::vector<std::size_t> starts) {
+  starts.push_back(begin);
+  starts.push_back(end);
+  std::sort(starts.begin(), starts.end());
+  double snn = 0, snt = 0;
+  for (std::size_t j = 0; j + 1 < starts.size(); ++j) {
+    std::vector<std::size_t> envelope;
+    for (std::size_t b = starts[j]; b < starts[j + 1]; b += kPauseWindow) {
+      std::size_t best = b;
+      auto o = [&](std::size_t i) {
+        return f[i].t_r - T0 * static_cast<double>(f[i].n - f[begin].n);
+      };
+      for (std::size_t i = b; i < std::min(starts[j + 1], b + kPauseWindow); ++i) {
+        if (o(i) < o(best)) best = i;
+      }
+      envelope.push_back(best);
+    }
+    if (envelope.size() < 2) continue;
+    double sn = 0, st = 0;
+    for (std::size_t i : envelope) {
+      sn += static_cast<double>(f[i].n - f[begin].n);
+      st += f[i].t_r - f[begin].t_r;
+    }
+    const double n_mean = sn / envelope.size(), t_mean = st / envelope.size();
+    for (std::size_t i : envelope) {
+      const double dn = static_cast<double>(f[i].n - f[begin].n) - n_mean;
+      snn += dn * dn;
+      snt += dn * (f[i].t_r - f[begin].t_r - t_mean);
+    }
+  }
+  return snn > 0 && snt > 0 ? snt / snn : T0;
+}
+
+/// Re-indexes counter pauses in f[begin, end) with period T: where the least delay of the
+/// frames from k on (o = t_r − T·n, over kPauseWindow frames) exceeds that of the frames
+/// before k by more than T/2, the counter missed ΔN = round(step/T) periods there (a frame
+/// the controller did not send, a schedule restarted after a stall); n from k on += ΔN.
+/// Frames merely late (jitter, a burst) are followed by an on-time one within the window.
+/// `starts` gets the index of every re-indexed pause.
+std::size_t reindexPauses(std::vector<Feedback>& f, std::size_t begin, std::size_t end, double T,
+                          std::vector<std::size_t>& starts) {
+  std::size_t pauses = 0;
+  auto o = [&](std::size_t i) { return f[i].t_r - T * static_cast<double>(f[i].n - f[begin].n); };
+  for (std::size_t k = begin + kMinPauseWindow; k + kMinPauseWindow <= end; ++k) {
+    const std::size_t back = std::max(begin, k >= kPauseWindow ? k - kPauseWindow : begin);
+    const std::size_t ahead = std::min(end, k + kPauseWindow);
+    double before = INFINITY, after = INFINITY;
+    for (std::size_t i = back; i < k; ++i) before = std::min(before, o(i));
+    for (std::size_t i = k; i < ahead; ++i) after = std::min(after, o(i));
+    const int64_t dN = std::llround((after - before) / T);
+    if (dN == 0) continue;
+    for (std::size_t i = k; i < end; ++i) f[i].n += dN;
+    starts.push_back(k);
+    ++pauses;
+  }
+  return pauses;
+}
+
+/// Fits the counter clock of one wheel's frames, per segment (split at receive gaps longer
+/// than params.gap); re-indexes counter pauses; drops short segments.
 std::vector<Feedback> timedByCounter(std::vector<Feedback> f, const BusRecordParameters& params,
-                                     std::size_t& segments, double& period, double& delay_p99) {
+                                     std::size_t& segments, double& period, double& delay_p99,
+                                     std::size_t& pauses) {
   std::vector<Feedback> out;
   std::vector<double> delays;
   std::size_t longest = 0;
@@ -28,28 +100,37 @@ std::vector<Feedback> timedByCounter(std::vector<Feedback> f, const BusRecordPar
     if (k < f.size() && f[k].t_r - f[k - 1].t_r <= params.gap) continue;
     const std::size_t count = k - begin;
     if (count >= params.min_segment_samples) {
-      double sn = 0, st = 0;
-      for (std::size_t i = begin; i < k; ++i) {
-        sn += static_cast<double>(f[i].n - f[begin].n);
-        st += f[i].t_r - f[begin].t_r;
+      // T from the median of long-baseline steps first (robust to the pauses, and a step over
+      // kPauseWindow frames carries 1/kPauseWindow of the jitter), then twice: re-index, refit.
+      const std::size_t L = std::min<std::size_t>(kPauseWindow, count - 1);
+      std::vector<double> steps;
+      for (std::size_t i = begin; i + L < k; ++i) {
+        steps.push_back((f[i + L].t_r - f[i].t_r) / static_cast<double>(f[i + L].n - f[i].n));
       }
-      const double n_mean = sn / count, t_mean = st / count;
-      double snn = 0, snt = 0;
-      for (std::size_t i = begin; i < k; ++i) {
-        const double dn = static_cast<double>(f[i].n - f[begin].n) - n_mean;
-        snn += dn * dn;
-        snt += dn * (f[i].t_r - f[begin].t_r - t_mean);
+      std::nth_element(steps.begin(), steps.begin() + steps.size() / 2, steps.end());
+      double T = steps[steps.size() / 2];
+      std::vector<std::size_t> starts;
+      for (int pass = 0; pass < 2 && T > 0; ++pass) {
+        pauses += reindexPauses(f, begin, k, T, starts);
+        T = periodFit(f, begin, k, T, starts);
       }
-      if (snn > 0 && snt > 0) {
-        const double T = snt / snn;
-        double floor = INFINITY;
-        for (std::size_t i = begin; i < k; ++i) {
-          floor = std::min(floor, f[i].t_r - T * static_cast<double>(f[i].n - f[begin].n));
-        }
-        for (std::size_t i = begin; i < k; ++i) {
-          f[i].t_s = floor + T * static_cast<double>(f[i].n - f[begin].n);
-          delays.push_back(f[i].t_r - f[i].t_s);
-          out.push_back(f[i]);
+      if (T > 0) {
+        // A pause is rarely a whole number of periods (a schedule restarted at any instant):
+        // the floor a is taken per stretch between pauses.
+        starts.push_back(begin);
+        starts.push_back(k);
+        std::sort(starts.begin(), starts.end());
+        starts.erase(std::unique(starts.begin(), starts.end()), starts.end());
+        for (std::size_t j = 0; j + 1 < starts.size(); ++j) {
+          double floor = INFINITY;
+          for (std::size_t i = starts[j]; i < starts[j + 1]; ++i) {
+            floor = std::min(floor, f[i].t_r - T * static_cast<double>(f[i].n - f[begin].n));
+          }
+          for (std::size_t i = starts[j]; i < starts[j + 1]; ++i) {
+            f[i].t_s = floor + T * static_cast<double>(f[i].n - f[begin].n);
+            delays.push_back(f[i].t_r - f[i].t_s);
+            out.push_back(f[i]);
+          }
         }
         ++segments;
         if (count > longest) {
@@ -118,7 +199,7 @@ BusRecord busRecord(const std::vector<CandumpRecord>& frames, const BusRecordPar
   std::array<std::vector<Feedback>, 2> timed;
   for (int i = 0; i < 2; ++i) {
     timed[i] = timedByCounter(feedback[i], params, r.stats.segments[i], r.stats.period[i],
-                              r.stats.delay_p99[i]);
+                              r.stats.delay_p99[i], r.stats.pauses[i]);
   }
   // The left angle at each right sample time, interpolated between the left samples around it
   // (at most 1.5 left periods apart, both in one segment).

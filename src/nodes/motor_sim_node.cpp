@@ -109,7 +109,10 @@ class ModelClock {
   /// Advances to t_mono_ns with the bridge state that held until then.
   void advanceTo(int64_t t_mono_ns, const std::array<BridgeMode, 2>& mode,
                  const Eigen::Vector2d& E) {
-    constexpr int kMaxCatchUpSteps = 100;  // after a stall, skip ahead rather than burst
+    // After a stall the model catches up step by step (a real robot does not freeze while its
+    // simulator is descheduled: a skipped interval would be a discontinuity in the physics that
+    // identification sees); only beyond 5 s (a suspended process) does it skip ahead.
+    constexpr int kMaxCatchUpSteps = 5000;
     int steps = 0;
     while (sim_mono_ns_ + dt_ns_ <= t_mono_ns && steps < kMaxCatchUpSteps) {
       sim_.step(mode, E, dt_);
@@ -269,7 +272,12 @@ int main(int argc, char** argv) {
   const int64_t feedback_ns = static_cast<int64_t>(1e9 / cfg.feedback_rate);
   const int64_t heartbeat_ns = static_cast<int64_t>(1e9 / cfg.heartbeat_rate);
   const int64_t truth_ns = static_cast<int64_t>(1e9 / cfg.ground_truth_rate);
-  constexpr int kMaxFeedbackBacklog = 10;  // [periods] feedback frames owed before rescheduling
+  // [s] how far the controllers' sampling catches up after a stall of this process: a real
+  // controller samples on a hardware timer whatever its firmware's thread does, so the samples
+  // owed are taken at their times and leave in a burst (the counter clock stays intact). Only
+  // a longer stall (a suspended process) restarts the schedule, which the counter shows as a
+  // pause.
+  constexpr double kMaxFeedbackBacklog = 1.0;
 
   const int64_t start_mono_ns = monotonicNs();
   ModelClock clock(sim, cfg.inner_rate, start_mono_ns);
@@ -323,9 +331,9 @@ int main(int argc, char** argv) {
       arrivals[n_arrivals++] = Arrival{frame, earliest_mono_ns};
     }
     // The controllers sample on their own clock, every feedback period; after a stall longer
-    // than kMaxFeedbackBacklog periods the schedule restarts from now. Commands and samples in
+    // than kMaxFeedbackBacklog the schedule restarts from now. Commands and samples in
     // time order, the model advanced to each with the bridge state that held until then.
-    if (now_mono_ns - next_feedback_mono_ns > kMaxFeedbackBacklog * feedback_ns) {
+    if (now_mono_ns - next_feedback_mono_ns > static_cast<int64_t>(1e9 * kMaxFeedbackBacklog)) {
       next_feedback_mono_ns = now_mono_ns;
     }
     int a = 0;

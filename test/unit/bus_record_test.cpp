@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -81,4 +82,50 @@ TEST(BusRecord, FeedbackIsTimedByTheCounterClockAndVoltagesByTheirStamps) {
   ASSERT_EQ(r.voltages.size(), 2000u);
   EXPECT_EQ(r.voltages.back().E(0), 1.0);
   EXPECT_EQ(r.voltages.back().E(1), 0.0);  // Brake: the bridge shorts the armature
+}
+
+TEST(BusRecord, ACounterPauseIsReindexedAndEachStretchKeepsItsOwnFloor) {
+  // One wheel's controller samples every 5 ms; at 2 s its schedule restarts 57.3 ms later (not a
+  // whole number of periods) while its counter goes on by one, and later frames come in bursts
+  // of 8 (each burst's last frame on time, the others late). The samples keep their true times
+  // to 1 µs on both sides of the pause: the counter missed round((57.3 − 5)/5) = 10 periods,
+  // re-indexed, and the 2.3 ms left over is in the second stretch's own floor. T̂ from the
+  // stamps' lower envelope is not moved by the bursts' extra delay.
+  std::vector<CandumpRecord> frames;
+  double t_s = 1000.0;
+  std::vector<double> truth;
+  for (int k = 0; k < 1200; ++k) {
+    if (k == 400) t_s += 0.0573 - 0.005;
+    truth.push_back(t_s);
+    for (int i = 0; i < 2; ++i) {
+      protocol::EncoderFeedback fb;
+      fb.ticks = static_cast<int32_t>(std::llround(2.0 * (t_s - 1000.0) * kTicksPerRad));
+      fb.counter = static_cast<uint8_t>(k);
+      CanFrame f;
+      ASSERT_EQ(protocol::encodeFeedback(i == 0 ? 1 : 2, fb, f), protocol::CodecStatus::ok);
+      const int in_burst = k % 8;  // frames 0..6 of every 8 wait for the 8th
+      const double t_r = k > 600 && in_burst != 7 ? t_s + 0.005 * (7 - in_burst) : t_s;
+      frames.push_back(record(t_r + 1e-6 * i, f));
+    }
+    t_s += 0.005;
+  }
+  std::stable_sort(
+      frames.begin(), frames.end(),
+      [](const CandumpRecord& a, const CandumpRecord& b) { return a.timestamp < b.timestamp; });
+  BusRecordParameters bp;
+  bp.ticks_per_rad = {{kTicksPerRad, kTicksPerRad}};
+  const BusRecord r = busRecord(frames, bp);
+  EXPECT_EQ(r.stats.segments[0], 1u);
+  EXPECT_EQ(r.stats.pauses[0], 1u);
+  EXPECT_NEAR(r.stats.period[0], 0.005, 1e-8);
+  ASSERT_GE(r.encoders.size(), 1190u);  // a right sample without left ones around it is dropped
+  // Each encoder sample's time, relative to the first (the first true sample), is a true
+  // sample time: the nearest one within 2 µs (the sample before the pause has no left sample
+  // within 1.5 periods after it and is dropped).
+  for (const EncoderSample& e : r.encoders) {
+    const double t = truth.front() + (e.t - r.encoders.front().t);
+    const auto near = std::lower_bound(truth.begin(), truth.end(), t - 1e-3);
+    ASSERT_NE(near, truth.end());
+    EXPECT_NEAR(*near, t, 2e-6) << e.t;
+  }
 }

@@ -153,9 +153,10 @@ bool readCandump(const std::string& path, const RobotParameters& prior, BusRecor
       path.c_str(), frames.size(), s.command_frames, s.feedback_frames, s.other_frames, bad);
   for (int i = 0; i < 2; ++i) {
     std::printf(
-        "  %s feedback: %zu segment(s), controller period %.4f ms, receive stamp after "
-        "sampling p99 %.1f ms\n",
-        i == 0 ? "right" : "left", s.segments[i], 1e3 * s.period[i], 1e3 * s.delay_p99[i]);
+        "  %s feedback: %zu segment(s), controller period %.4f ms, %zu counter pause(s) "
+        "re-indexed, receive stamp after sampling p99 %.1f ms\n",
+        i == 0 ? "right" : "left", s.segments[i], 1e3 * s.period[i], s.pauses[i],
+        1e3 * s.delay_p99[i]);
   }
   return true;
 }
