@@ -15,7 +15,10 @@
 //             the sample time t_s = a + T̂·n (the frames with the least delay define it). The
 //             counter advances per frame *sent*: where a controller skipped frames (a blocked
 //             transmitter, a schedule restarted after a stall) the least delay of the frames
-//             after it steps up by whole periods; those frames are re-indexed by the step;
+//             after it steps up by whole periods; those frames are re-indexed by the step
+//             (windows of 32 frames and 0.25 s of receive time each side: a burst arrives at
+//             one instant with its last frame on time, a pause keeps every later frame late),
+//             and each stretch between pauses gets its own floor;
 //             the left wheel's angle is interpolated linearly to the right wheel's sample times.
 // Pure: records in, samples out; allocates (an offline tool's input, not the loop).
 #pragma once

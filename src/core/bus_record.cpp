@@ -20,14 +20,16 @@ struct Feedback {
 /// Frames a counter pause must outlast to be told from a burst of late frames (a burst ends
 /// with a frame that is on time; motor_sim's catch-up bursts are at most 10 frames).
 constexpr std::size_t kPauseWindow = 32;
+/// [s] ... and every frame received within this time of the one looked at.
+constexpr double kPauseWindowTime = 0.25;
 /// At the ends of a segment a pause is looked for in windows of at least this many frames.
 constexpr std::size_t kMinPauseWindow = 8;
 
 /// LS slope [s per count] of the lower envelope of the stamps on n over f[begin, end): in each
-/// block of kPauseWindow frames the one with the least delay under the period T0 (the delays'
-/// distribution changes with the load, its lower envelope does not), one common slope with an
-/// offset of its own per stretch between the re-indexed pauses `starts` (a pause leaves a
-/// fraction of a period). T0 when the envelope does not spread.
+/// block (kPauseWindow frames, and those received within kPauseWindowTime) the one with the least
+/// delay under the period T0 (the delays' distribution changes with the load, its lower envelope
+/// does not), one common slope with an offset of its own per stretch between the re-indexed pauses
+/// `starts` (a pause leaves a fraction of a period). T0 when the envelope does not spread.
 double periodFit(const std::vector<Feedback>& f, std::size_t begin, std::size_t end, double T0,
                  std::vector<std::size_t> starts) {
   starts.push_back(begin);
@@ -73,8 +75,12 @@ std::size_t reindexPauses(std::vector<Feedback>& f, std::size_t begin, std::size
   std::size_t pauses = 0;
   auto o = [&](std::size_t i) { return f[i].t_r - T * static_cast<double>(f[i].n - f[begin].n); };
   for (std::size_t k = begin + kMinPauseWindow; k + kMinPauseWindow <= end; ++k) {
-    const std::size_t back = std::max(begin, k >= kPauseWindow ? k - kPauseWindow : begin);
-    const std::size_t ahead = std::min(end, k + kPauseWindow);
+    // kPauseWindow frames each side, and every frame received within kPauseWindowTime of
+    // frame k: a burst shares its receive instant with its last, on-time, frame.
+    std::size_t back = k >= begin + kPauseWindow ? k - kPauseWindow : begin;
+    while (back > begin && f[k].t_r - f[back - 1].t_r <= kPauseWindowTime) --back;
+    std::size_t ahead = std::min(end, k + kPauseWindow);
+    while (ahead < end && f[ahead].t_r - f[k].t_r <= kPauseWindowTime) ++ahead;
     double before = INFINITY, after = INFINITY;
     for (std::size_t i = back; i < k; ++i) before = std::min(before, o(i));
     for (std::size_t i = k; i < ahead; ++i) after = std::min(after, o(i));

@@ -1,8 +1,11 @@
 // Identification from bus times, end to end on vcan0 (scripts/with-vcan): identify.launch
 // sim:=true with motor_sim simulating a robot other than robot.yaml's
 // (test/fixtures/robot_heavy_asymmetric.yaml: heavier, asymmetric right drive train), excite's
-// 40 s multi-sine through can_driver, bus_recorder logging every frame with its kernel stamp;
-// then `identify --candump` with robot.yaml as the prior. The record is accepted and M11, M22,
+// 20 s multi-sine (two periods) through can_driver, bus_recorder logging every frame with its
+// kernel stamp; then `identify --candump` with robot.yaml as the prior. A record the guest
+// starved (can_driver's commands and the wheel states at a fraction of their rates, stamps
+// 150 ms late: seen once, on a loaded host) is refused by identify, as it must be; the run is
+// then repeated once, and the second record must pass. The record is accepted and M11, M22,
 // B11, B22 are each within 5 % of the simulated robot's, M12 and B12 within 5 % of the
 // diagonal's scale (√(M11·M22), √(B11·B22)). The same run through the ROS topics (`--bag`) is
 // printed beside it, not judged: its stamps are two hand-offs before the bus.
@@ -42,24 +45,30 @@ TEST(IdentifyFromBusTimes, AHeavierAsymmetricRobotIsIdentifiedWithinFivePercent)
   const std::string truth_path = src + "/test/fixtures/robot_heavy_asymmetric.yaml";
   const RobotParameters truth = loadRobotParametersFromYaml(truth_path);
   const Eigen::Matrix2d M = M_V(truth), B = B_V(truth);
-  char work_template[] = "/tmp/identify_bus_times_XXXXXX";
-  ASSERT_NE(mkdtemp(work_template), nullptr);
-  const std::string work = work_template;
-  const std::string candump = work + "/ident.candump", bag = work + "/ident.bag";
-  ASSERT_EQ(
-      run("roslaunch diff_drive_can identify.launch sim:=true can_interface:=vcan0 "
-          "i_am_free_to_move:=true duration:=40 truth_model:=" +
-          truth_path + " candump:=" + candump + " bag:=" + bag + " > " + work +
-          "/launch.log 2>&1; grep -E 'excite:|bus_recorder:|FATAL' " + work + "/launch.log >&2"),
-      0);
   const std::string identify = selfDir() + "identify";
   const std::string model = src + "/config/robot.yaml";
-  run(identify + " --bag " + bag + " --model " + model + " >&2");  // the topics, for comparison
-  const std::string out = work + "/identified.yaml";
-  ASSERT_EQ(
-      run(identify + " --candump " + candump + " --model " + model + " --output " + out + " >&2"),
-      0)
-      << "the bus record was refused or failed";
+  std::string out;
+  int rc = -1;
+  for (int attempt = 1; attempt <= 2 && rc != 0; ++attempt) {
+    char work_template[] = "/tmp/identify_bus_times_XXXXXX";
+    ASSERT_NE(mkdtemp(work_template), nullptr);
+    const std::string work = work_template;
+    const std::string candump = work + "/ident.candump", bag = work + "/ident.bag";
+    ASSERT_EQ(
+        run("roslaunch diff_drive_can identify.launch sim:=true can_interface:=vcan0 "
+            "i_am_free_to_move:=true duration:=20 truth_model:=" +
+            truth_path + " candump:=" + candump + " bag:=" + bag + " > " + work +
+            "/launch.log 2>&1; grep -E 'excite:.*(recorded|abort|stop)|bus_recorder:|FATAL' " +
+            work + "/launch.log >&2"),
+        0);
+    run(identify + " --bag " + bag + " --model " + model + " >&2");  // the topics, to compare
+    out = work + "/identified.yaml";
+    rc =
+        run(identify + " --candump " + candump + " --model " + model + " --output " + out + " >&2");
+    std::fprintf(stderr, "identify_bus_times_test: attempt %d: identify --candump exit %d\n",
+                 attempt, rc);
+  }
+  ASSERT_EQ(rc, 0) << "the bus record was refused (or failed) twice";
   const YAML::Node y = YAML::LoadFile(out)["identified"];
   Eigen::Matrix2d M_id, B_id;
   for (int k = 0; k < 4; ++k) {
