@@ -4,8 +4,9 @@
 // 20 s multi-sine (two periods) through can_driver, bus_recorder logging every frame with its
 // kernel stamp; then `identify --candump` with robot.yaml as the prior. A record the guest
 // starved (can_driver's commands and the wheel states at a fraction of their rates, stamps
-// 150 ms late: seen once, on a loaded host) is refused by identify, as it must be; the run is
-// then repeated once, and the second record must pass. The record is accepted and M11, M22,
+// 90-150 ms late: seen on a loaded host and in a guest's first minute, while hostfs fills its
+// cache) is refused by identify, as it must be; the run is then repeated, up to three runs, and
+// one record must pass. The record is accepted and M11, M22,
 // B11, B22 are each within 5 % of the simulated robot's, M12 and B12 within 5 % of the
 // diagonal's scale (√(M11·M22), √(B11·B22)). The same run through the ROS topics (`--bag`) is
 // printed beside it, not judged: its stamps are two hand-offs before the bus.
@@ -49,7 +50,7 @@ TEST(IdentifyFromBusTimes, AHeavierAsymmetricRobotIsIdentifiedWithinFivePercent)
   const std::string model = src + "/config/robot.yaml";
   std::string out;
   int rc = -1;
-  for (int attempt = 1; attempt <= 2 && rc != 0; ++attempt) {
+  for (int attempt = 1; attempt <= 3 && rc != 0; ++attempt) {
     char work_template[] = "/tmp/identify_bus_times_XXXXXX";
     ASSERT_NE(mkdtemp(work_template), nullptr);
     const std::string work = work_template;
@@ -68,7 +69,7 @@ TEST(IdentifyFromBusTimes, AHeavierAsymmetricRobotIsIdentifiedWithinFivePercent)
     std::fprintf(stderr, "identify_bus_times_test: attempt %d: identify --candump exit %d\n",
                  attempt, rc);
   }
-  ASSERT_EQ(rc, 0) << "the bus record was refused (or failed) twice";
+  ASSERT_EQ(rc, 0) << "the bus record was refused (or failed) three times";
   const YAML::Node y = YAML::LoadFile(out)["identified"];
   Eigen::Matrix2d M_id, B_id;
   for (int k = 0; k < 4; ++k) {
