@@ -272,12 +272,12 @@ int main(int argc, char** argv) {
   const int64_t feedback_ns = static_cast<int64_t>(1e9 / cfg.feedback_rate);
   const int64_t heartbeat_ns = static_cast<int64_t>(1e9 / cfg.heartbeat_rate);
   const int64_t truth_ns = static_cast<int64_t>(1e9 / cfg.ground_truth_rate);
-  // [s] how far the controllers' sampling catches up after a stall of this process: a real
-  // controller samples on a hardware timer whatever its firmware's thread does, so the samples
-  // owed are taken at their times and leave in a burst (the counter clock stays intact). Only
-  // a longer stall (a suspended process) restarts the schedule, which the counter shows as a
-  // pause.
-  constexpr double kMaxFeedbackBacklog = 1.0;
+  // [s] how far the controllers' sampling catches up after a stall of this process (the samples
+  // owed are taken at their times and leave in a burst). A longer stall restarts the schedule,
+  // which the counter shows as a pause (identify re-indexes it, bus_record.h). Kept short: the
+  // base stamps feedback on receipt, and a burst of stale samples would put that much lateness
+  // on /odom's stamps.
+  constexpr double kMaxFeedbackBacklog = 0.05;
 
   const int64_t start_mono_ns = monotonicNs();
   ModelClock clock(sim, cfg.inner_rate, start_mono_ns);
