@@ -43,6 +43,8 @@ class SimulatedMotorController {
 
   /// The next feedback frame's content for the encoder count and current of the model.
   protocol::EncoderFeedback feedback(int32_t ticks, double current_A) const;
+  /// The rolling counter the next feedback frame carries.
+  uint8_t feedbackCounter() const { return feedback_counter_; }
   /// The feedback frame went out: the rolling counter advances (never for an unsent frame).
   void feedbackSent() { ++feedback_counter_; }
 

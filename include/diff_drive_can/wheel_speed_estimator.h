@@ -93,7 +93,8 @@ class WheelSpeedEstimator {
   };
   Sample& at(std::size_t i) { return ring_[(begin_ + i) % kCapacity]; }  ///< 0 = oldest
   const Sample& at(std::size_t i) const { return ring_[(begin_ + i) % kCapacity]; }
-  void restart();
+  /// A new segment from this sample: no speed until the window holds min_samples.
+  void restart(double phi, uint8_t counter, int64_t stamp_ns);
   /// T̂ from samples [0, count): LS slope of the stamps on n; false when n does not spread.
   bool fitPeriod(std::size_t count, double& period) const;
   /// Index of the last on-time sample; re-indexes a confirmed pause first.

@@ -125,7 +125,7 @@ void ClosedLoopSimulation::deliverFeedback() {
     while (transmitters_[i].take(now_ns_, frame)) {
       Received& r = received_[i];
       r.phi = frame.ticks / base_.ticksPerRadian(i);
-      r.counter = controllers_[i].feedback(frame.ticks, 0.0).counter;
+      r.counter = controllers_[i].feedbackCounter();
       controllers_[i].feedbackSent();  // +1 per frame that left
       r.stamp_ns = now_ns_;
       ++r.sequence;

@@ -24,9 +24,11 @@ std::vector<std::string> WheelSpeedEstimatorParameters::validate(const std::stri
 WheelSpeedEstimator::WheelSpeedEstimator(const WheelSpeedEstimatorParameters& params)
     : params_(params) {}
 
-void WheelSpeedEstimator::restart() {
+void WheelSpeedEstimator::restart(double phi, uint8_t counter, int64_t stamp_ns) {
   begin_ = 0;
-  size_ = 0;
+  ring_[0] = Sample{0, stamp_ns, phi};
+  size_ = 1;
+  last_counter_ = counter;
   valid_ = false;
   speed_ = 0.0;
   lag_ = 0.0;
@@ -125,10 +127,7 @@ void WheelSpeedEstimator::add(double phi, uint8_t counter, int64_t stamp_ns, boo
   if (!std::isfinite(phi)) return;
   const int64_t gap_ns = std::llround(params_.gap / kNanosecond);
   if (baseline || size_ == 0 || stamp_ns - at(size_ - 1).stamp_ns > gap_ns) {
-    restart();
-    ring_[0] = Sample{0, stamp_ns, phi};
-    size_ = 1;
-    last_counter_ = counter;
+    restart(phi, counter, stamp_ns);
     return;
   }
   const uint8_t dc = static_cast<uint8_t>(counter - last_counter_);
@@ -160,9 +159,7 @@ void WheelSpeedEstimator::add(double phi, uint8_t counter, int64_t stamp_ns, boo
     const double o = kNanosecond * static_cast<double>(stamp_ns - first.stamp_ns) -
                      period_ * static_cast<double>(next.n - first.n);
     if (o < floor - 0.5 * period_) {
-      restart();
-      ring_[0] = Sample{0, stamp_ns, phi};
-      size_ = 1;
+      restart(phi, counter, stamp_ns);
       return;
     }
   }

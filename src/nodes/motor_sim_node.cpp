@@ -167,7 +167,7 @@ void sendDueFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ct
   for (int i = 0; i < 2; ++i) {
     protocol::EncoderFeedback fb;
     while (tx[i].take(now_mono_ns, fb)) {
-      fb.counter = ctl[i].feedback(0, 0.0).counter;
+      fb.counter = ctl[i].feedbackCounter();
       CanFrame out;
       if (protocol::encodeFeedback(ctl[i].nodeId(), fb, out) == protocol::CodecStatus::ok &&
           can.send(out) == SendResult::sent) {

@@ -24,6 +24,7 @@
 
 #include "diff_drive_can/bus_record.h"
 #include "diff_drive_can/identification.h"
+#include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 
@@ -140,8 +141,8 @@ bool readCandump(const std::string& path, const RobotParameters& prior, BusRecor
       ++bad;
     }
   }
-  bp.ticks_per_rad = {{counts_per_rev * prior.motor_right.gear_ratio / (2.0 * M_PI),
-                       counts_per_rev * prior.motor_left.gear_ratio / (2.0 * M_PI)}};
+  const TicksPerRadian tpr(prior, counts_per_rev);  // as the base's driver converts them
+  bp.ticks_per_rad = {{tpr.right, tpr.left}};
   const BusRecord r = busRecord(frames, bp);
   run.encoders = r.encoders;
   run.voltages = r.voltages;
