@@ -420,11 +420,13 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   ASSERT_TRUE(pnh.getParam("linear/x/max_acceleration", a_max));
   const double dt = 1.0 / rate;
   constexpr double v_cmd = 0.5, v_new = 0.3, kp_new = 1.0;  // [m/s], [m/s], [V·s/rad]
-  // base_controller's log lines about reconfiguration, from /rosout.
+  // base_controller's log lines about reconfiguration, from rosout's /rosout_agg: the rosout
+  // node has listened to base_controller since its start, while a subscription to /rosout made
+  // here may connect after the first reconfiguration's line has gone by.
   std::mutex log_mutex;
   std::vector<rosgraph_msgs::Log> log;
   const ros::Subscriber log_sub = nh_.subscribe<rosgraph_msgs::Log>(
-      "/rosout", 1000, [&](const rosgraph_msgs::Log::ConstPtr& m) {
+      "/rosout_agg", 1000, [&](const rosgraph_msgs::Log::ConstPtr& m) {
         if (m->name != "/base_controller" || m->msg.find("reconfigur") == std::string::npos) return;
         std::lock_guard<std::mutex> l(log_mutex);
         log.push_back(*m);
@@ -445,6 +447,7 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ASSERT_TRUE(
       ros::service::waitForService("base_controller/set_parameters", ros::Duration(kUmlTimeout)));
+  ASSERT_TRUE(waitFor([&] { return log_sub.getNumPublishers() > 0; }, kUmlTimeout));
   diff_drive_can::BaseControllerConfig c;
   ASSERT_TRUE(reconfigure({}, c));  // an empty set: the values in effect, the start-up's
   EXPECT_EQ(c.linear_x_max_velocity, 0.6);
@@ -457,6 +460,8 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   // and the speed could not settle while the machine is loaded.
   ASSERT_TRUE(reconfigure({{"cmd_vel_timeout", 0.0}}, c));
   EXPECT_EQ(c.cmd_vel_timeout, 0.0);
+  ASSERT_TRUE(waitFor(
+      [&] { return logged("reconfigured from", "cmd_vel_timeout = 0").size() == 1; }, kUmlTimeout));
 
   // Driving at 0.5 m/s under the 0.6 m/s limit: the limited command is the command.
   command(v_cmd, 0.0);
