@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
 """Summarises the JUnit XML of scripts/test_suite into the line "N passed, N failed".
+Usage: summarize_results.py RESULTS_DIR [EXPECTED_TESTS_FILE]  (test_suite --list's names)
 
 A test binary or rostest that exited non-zero without a failing test case in its XML (a
 crash, a timeout, a missing file) counts as one failure, so nothing is lost silently. Each
@@ -29,8 +30,15 @@ def print_message(case):
             print("    ... (%d more lines)" % (len(lines) - MESSAGE_LINES))
 
 
-def main(results_dir):
+def main(results_dir, expected_file=None):
     passed, failed = 0, 0
+    if expected_file:  # every test of the suite has a result (a guest that died loses none)
+        with open(expected_file) as f:
+            expected = [line.strip() for line in f if line.strip()]
+        for name in expected:
+            if not os.path.exists(os.path.join(results_dir, name + ".rc")):
+                failed += 1
+                print("FAILED: %s has no result (never run, or its guest died)" % name)
     for rc_file in sorted(glob.glob(os.path.join(results_dir, "*.rc"))):
         name = os.path.basename(rc_file)[:-3]
         rc = int(open(rc_file).read().strip() or 1)
@@ -63,4 +71,4 @@ def main(results_dir):
 
 
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1]))
+    sys.exit(main(sys.argv[1], sys.argv[2] if len(sys.argv) > 2 else None))

@@ -480,18 +480,19 @@ def in_user_mode_linux():
 
 
 def check_fuzz():
-    """scripts/fuzz [RUNS]: its usage, the build with clang from setup's packages, and on the
-    host a short run (10^4 inputs) that finds nothing; inside user-mode-linux, where ASan
-    cannot run, the clear refusal (the 10^6-input run is the closing note's and
-    doc/faults.md's, 24 s on the host)."""
+    """scripts/fuzz [RUNS] and --build: its usage; on the host (scripts/run_tests runs this
+    check there, before the guests) the build with clang from setup's packages and a short run
+    (10^4 inputs) that finds nothing; inside user-mode-linux, where ASan cannot run, the clear
+    refusal, before any build (the 10^6-input run is the closing note's and doc/faults.md's,
+    24 s on the host)."""
     rc, out = run("scripts/fuzz --help")
     assert rc == 0 and "Usage: scripts/fuzz [RUNS]" in out, out
-    rc, out = run("scripts/fuzz --build", timeout=600)  # clang from setup's packages
-    assert rc == 0 and "fuzz: built" in out, out
     if in_user_mode_linux():  # ASan cannot map its shadow memory there (sanitizers#856)
         rc, out = run("scripts/fuzz 10000")
-        assert rc == 2 and "inside user-mode-linux" in out, out
+        assert rc == 2 and "inside user-mode-linux" in out and "fuzz: built" not in out, out
         return
+    rc, out = run("scripts/fuzz --build", timeout=600)  # clang from setup's packages
+    assert rc == 0 and "fuzz: built" in out, out
     rc, out = run("scripts/fuzz 10000", timeout=600)
     assert rc == 0 and "fuzz: 10000 inputs, 0 crashes, 0 sanitizer reports" in out, out
 
@@ -511,33 +512,45 @@ def check_run_identification():
     assert rc == 0 and "Usage: scripts/run_identification [DURATION_S]" in out, out
 
 
+def launch_nodes(package, launch, *args):
+    """What `roslaunch --nodes PACKAGE LAUNCH ARGS` prints, in this process (roslaunch's own
+    loader: the file parses with these arguments and names these nodes), with every argument
+    declared in the launch file (`<arg name=...`); a python start saved per launch file."""
+    import roslaunch.config
+    import roslaunch.node_args
+    import roslaunch.rlutil
+    path = roslaunch.rlutil.resolve_launch_arguments([package, launch])[0]
+    with open(path) as f:
+        declared = set(re.findall(r'<arg\s+name="(\w+)"', f.read()))
+    undeclared = [a for a in args if a.split(":=")[0] not in declared]
+    assert not undeclared, "%s does not declare %s" % (launch, undeclared)
+    config = roslaunch.config.load_config_default([(path, list(args))], None, verbose=False)
+    return roslaunch.node_args.get_node_list(config)
+
+
 def check_launch_arguments():
     """identify.launch, base.launch identified:=FILE and base/sim.launch online_identification:=true
-    resolve with the documented arguments (roslaunch --nodes: the launch files parse, every
-    argument is known, the nodes are named)."""
-    rc, out = run("roslaunch --nodes diff_drive_can identify.launch sim:=true", timeout=COMMAND_S)
-    assert rc == 0 and "/excite" in out, out
-    rc, out = run("roslaunch --nodes diff_drive_can identify.launch can_interface:=can0 "
-                  "robot_model:=config/robot.yaml bag:=/tmp/ident.bag i_am_free_to_move:=true",
-                  timeout=COMMAND_S)
-    assert rc == 0 and "/excite" in out, out
+    resolve with the documented arguments (roslaunch's loader, as `roslaunch --nodes` runs it:
+    the launch files parse, every argument is declared, the nodes are named)."""
+    assert "/excite" in launch_nodes("diff_drive_can", "identify.launch", "sim:=true")
+    assert "/excite" in launch_nodes("diff_drive_can", "identify.launch", "can_interface:=can0",
+                                     "robot_model:=config/robot.yaml", "bag:=/tmp/ident.bag",
+                                     "i_am_free_to_move:=true")
     work = tempfile.mkdtemp(prefix="doc_commands_identified_")
     try:
         identified = os.path.join(work, "identified.yaml")
         with open(identified, "w") as f:  # the shape identify writes (doc/identification.md)
             f.write("identified:\n  M_V: [8.2, 0.0, 0.0, 0.172]\n"
                     "  B_V: [67.7, 0.0, 0.0, 1.562]\n")
-        rc, out = run("roslaunch --nodes diff_drive_can base.launch identified:=" + identified,
-                      timeout=COMMAND_S)
-        assert rc == 0 and "/base_controller" in out, out
+        nodes = launch_nodes("diff_drive_can", "base.launch", "identified:=" + identified)
+        assert "/base_controller" in nodes, nodes
     finally:
         shutil.rmtree(work, ignore_errors=True)
-    for launch in ("base", "sim"):  # online_identification:=true adds identify_online, only it
-        rc, out = run("roslaunch --nodes diff_drive_can %s.launch online_identification:=true"
-                      % launch, timeout=COMMAND_S)
-        assert rc == 0 and "/identify_online" in out, out
-        rc, out = run("roslaunch --nodes diff_drive_can %s.launch" % launch, timeout=COMMAND_S)
-        assert rc == 0 and "/identify_online" not in out, out
+    for launch in ("base.launch", "sim.launch"):  # online_identification:=true adds only it
+        nodes = launch_nodes("diff_drive_can", launch, "online_identification:=true")
+        assert "/identify_online" in nodes, nodes
+        nodes = launch_nodes("diff_drive_can", launch)
+        assert "/identify_online" not in nodes, nodes
 
 
 def check_identify():
