@@ -211,7 +211,7 @@ class MotorDriver {
                       int& candidate_run, const CanFrame& frame, int64_t stamp_real_ns);
   void handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
                        int64_t stamp_real_ns);
-  SendResult sendCommand(uint8_t& counter, const CanFrame& frame);
+  SendResult countSent(uint8_t& counter, SendResult r);  ///< counts a sent command
 
   MotorDriverConfig config_;
   std::vector<std::string> config_errors_;

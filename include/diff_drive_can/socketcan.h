@@ -96,6 +96,8 @@ const char* toString(LinkState link);
 
 /// Longest interface name the kernel accepts (IFNAMSIZ − 1).
 constexpr std::size_t kMaxInterfaceNameLength = 15;
+/// Most frames one SocketCan::sendBatch() call writes (the base sends two per period).
+constexpr std::size_t kMaxSendBatch = 8;
 /// Most identifiers one socket filters for (the kernel allows 512; this bounds the stack copy).
 constexpr std::size_t kMaxFilterIds = 64;
 /// A send_buffer_bytes that asks for the kernel's smallest SO_SNDBUF (SOCK_MIN_SNDBUF,
@@ -145,6 +147,26 @@ struct SocketCanStatus {
 int64_t realtimeNs();
 /// CLOCK_MONOTONIC now [ns]: for ages and periods measured on the receiving side.
 int64_t monotonicNs();
+
+/// Both clocks for a loop from one clock read: CLOCK_MONOTONIC, and CLOCK_REALTIME as
+/// monotonic + an offset that is read again once per second. The offset follows NTP's slew
+/// (at most 500 ppm: ≤ 0.5 ms over the second, typically microseconds) and shows a step of the
+/// realtime clock within a second. A loop that reads both clocks at every wake pays a system
+/// call for each where the clocks have no vDSO (user-mode-linux: each costs tens of µs).
+class LoopClock {
+ public:
+  struct Now {
+    int64_t mono_ns = 0;  ///< [ns] CLOCK_MONOTONIC
+    int64_t real_ns = 0;  ///< [ns since the Unix epoch] CLOCK_REALTIME, from the offset
+  };
+  Now now();
+
+ private:
+  static constexpr int64_t kOffsetRefreshNs = 1000000000;  ///< [ns] the offset's age at most
+  int64_t offset_ns_ = 0;                                  ///< realtime − monotonic, as last read
+  int64_t offset_read_mono_ns_ = 0;
+  bool has_offset_ = false;
+};
 /// timespec → ns since the epoch.
 int64_t toNs(const timespec& t);
 
@@ -178,6 +200,12 @@ class SocketCan {
   ReceiveResult receive(CanFrame& frame, int64_t& stamp_real_ns);
   /// Writes one frame without blocking; refuses unless sendable (ready / error_passive).
   SendResult send(const CanFrame& frame);
+  /// Writes frames[0..n) in order with one sendmmsg() system call (n ≤ kMaxSendBatch): what
+  /// send() does for each, in a fraction of the calls, and the receivers (the controllers)
+  /// are woken once for the batch. results[i] is frame i's SendResult, as send() gives it;
+  /// after a frame the kernel refused, the rest are not attempted and get the same result.
+  /// Returns how many were sent. No allocation.
+  std::size_t sendBatch(const CanFrame* frames, std::size_t n, SendResult* results);
 
   SocketCanStatus status() const { return status_; }
   CanState state() const { return status_.state; }
@@ -187,6 +215,7 @@ class SocketCan {
   void setState(CanState state, int error_code, const char* what);
   void fail(CanState state, int error_code, const char* what);  ///< closes the fd, then setState
   bool openSocket();
+  SendResult writeFailed(int error_code);  ///< the SendResult (and state) of a write's errno
   void decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_real_ns);
 
   SocketCanConfig config_;

@@ -261,13 +261,16 @@ CommandSendResult MotorDriver::sendCommands(double e_right_V, double e_left_V, b
     result.right = result.left = SendResult::failed;
     return result;
   }
-  result.right = sendCommand(right_counter_, right_frame);
-  result.left = sendCommand(left_counter_, left_frame);
+  // Both frames in one system call: the controllers are woken once per period.
+  const CanFrame frames[2] = {right_frame, left_frame};
+  SendResult sent[2];
+  can_.sendBatch(frames, 2, sent);
+  result.right = countSent(right_counter_, sent[0]);
+  result.left = countSent(left_counter_, sent[1]);
   return result;
 }
 
-SendResult MotorDriver::sendCommand(uint8_t& counter, const CanFrame& frame) {
-  const SendResult r = can_.send(frame);
+SendResult MotorDriver::countSent(uint8_t& counter, SendResult r) {
   if (r == SendResult::sent) {
     ++counter;
     ++status_.commands_sent;

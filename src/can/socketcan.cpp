@@ -147,6 +147,19 @@ int64_t monotonicNs() {
   return toNs(t);
 }
 
+LoopClock::Now LoopClock::now() {
+  Now n;
+  n.mono_ns = monotonicNs();
+  if (!has_offset_ || n.mono_ns - offset_read_mono_ns_ >= kOffsetRefreshNs) {
+    const int64_t real_ns = realtimeNs();
+    offset_read_mono_ns_ = monotonicNs();
+    offset_ns_ = real_ns - (n.mono_ns + offset_read_mono_ns_) / 2;  // the two reads' middle
+    has_offset_ = true;
+  }
+  n.real_ns = n.mono_ns + offset_ns_;
+  return n;
+}
+
 SocketCan::~SocketCan() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -399,18 +412,75 @@ SendResult SocketCan::send(const CanFrame& frame) {
     }
     const int e = errno;
     if (e == EINTR) continue;
-    if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) {
-      ++status_.tx_queue_full;
-      return SendResult::queue_full;
-    }
-    if (isLinkErrno(e)) {
-      fail(CanState::interface_down, e, "send: interface went down");
-      ++status_.tx_not_ready;
-      return SendResult::not_ready;
-    }
-    fail(CanState::closed, e, "write() failed");
-    return SendResult::failed;
+    return writeFailed(e);
   }
+}
+
+SendResult SocketCan::writeFailed(int e) {
+  if (e == EAGAIN || e == EWOULDBLOCK || e == ENOBUFS) {
+    ++status_.tx_queue_full;
+    return SendResult::queue_full;
+  }
+  if (isLinkErrno(e)) {
+    fail(CanState::interface_down, e, "send: interface went down");
+    ++status_.tx_not_ready;
+    return SendResult::not_ready;
+  }
+  fail(CanState::closed, e, "write() failed");
+  return SendResult::failed;
+}
+
+std::size_t SocketCan::sendBatch(const CanFrame* frames, std::size_t n, SendResult* results) {
+  if (n > kMaxSendBatch) {
+    for (std::size_t i = 0; i < n; ++i) results[i] = SendResult::failed;
+    return 0;
+  }
+  // Frames send() would refuse before any system call are refused the same way, one by one.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!isSendable(status_.state) || frames[i].id > CAN_SFF_MASK || frames[i].dlc > 8) {
+      std::size_t sent = 0;
+      for (std::size_t j = 0; j < n; ++j) {
+        results[j] = send(frames[j]);
+        if (results[j] == SendResult::sent) ++sent;
+      }
+      return sent;
+    }
+  }
+  can_frame raw[kMaxSendBatch]{};
+  iovec iov[kMaxSendBatch];
+  mmsghdr msgs[kMaxSendBatch]{};
+  for (std::size_t i = 0; i < n; ++i) {
+    raw[i].can_id = frames[i].id;
+    raw[i].len = frames[i].dlc;
+    std::memcpy(raw[i].data, frames[i].data.data(), frames[i].dlc);
+    iov[i] = {&raw[i], sizeof raw[i]};
+    msgs[i].msg_hdr.msg_iov = &iov[i];
+    msgs[i].msg_hdr.msg_iovlen = 1;
+  }
+  std::size_t done = 0;
+  while (done < n) {
+    const int k = ::sendmmsg(fd_, msgs + done, static_cast<unsigned>(n - done), 0);
+    if (k > 0) {
+      for (int i = 0; i < k; ++i, ++done) {
+        if (msgs[done].msg_len != sizeof raw[done]) {
+          fail(CanState::closed, EIO, "short sendmmsg()");
+          for (std::size_t j = done; j < n; ++j) results[j] = SendResult::failed;
+          return done;
+        }
+        ++status_.tx_frames;
+        results[done] = SendResult::sent;
+      }
+      continue;
+    }
+    const int e = k < 0 ? errno : EIO;
+    if (e == EINTR) continue;
+    const SendResult r = writeFailed(e);  // frame `done` refused; the rest are not attempted
+    for (std::size_t j = done; j < n; ++j) results[j] = r;
+    if (r == SendResult::queue_full) status_.tx_queue_full += n - done - 1;
+    if (r == SendResult::not_ready) status_.tx_not_ready += n - done - 1;
+    return done;
+  }
+  return done;
 }
 
 void SocketCan::decodeErrorFrame(uint32_t error_class, const uint8_t* data, int64_t stamp_real_ns) {

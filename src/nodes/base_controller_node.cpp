@@ -47,6 +47,9 @@ using namespace diff_drive_can;
 
 namespace {
 
+/// [ns] how often the loop asks the diagnostics updater whether its period (1 s) is due.
+constexpr int64_t kDiagnosticsCheckNs = 100000000;
+
 /// Reads one axis' limits (`axis`/has_velocity_limits, …) into p, logging each value; the
 /// values are checked afterwards, by TwistLimiterParameters::validate().
 void readAxisLimits(const ros::NodeHandle& pnh, const std::string& axis,
@@ -507,8 +510,9 @@ void raiseLoopPriority(int priority) {
 /// Sleeps until a frame is readable on fd (−1: none) or deadline_mono_ns has passed, to the
 /// nanosecond: ppoll takes a timespec, where poll's millisecond timeout, rounded up, quantised
 /// every wait at 1 kHz to the period itself.
-void waitForFrameOrDeadline(int fd, int64_t deadline_mono_ns) {
-  const int64_t wait_ns = std::max<int64_t>(0, deadline_mono_ns - monotonicNs());
+/// Waits from now_mono_ns (the caller's latest clock read) for a frame or the deadline.
+void waitForFrameOrDeadline(int fd, int64_t now_mono_ns, int64_t deadline_mono_ns) {
+  const int64_t wait_ns = std::max<int64_t>(0, deadline_mono_ns - now_mono_ns);
   const timespec ts{wait_ns / 1000000000, wait_ns % 1000000000};
   if (fd >= 0) {
     pollfd pfd{fd, POLLIN, 0};
@@ -573,14 +577,19 @@ int main(int argc, char** argv) {
   int64_t next_period_mono_ns = monotonicNs() + period_ns;
   ROS_INFO("base_controller: running at %.1f Hz on %s", cfg.control_rate, link.interface.c_str());
   raiseLoopPriority(cfg.realtime_priority);
+  // One clock read per wake (LoopClock: the realtime stamps' clock from the monotonic one), and
+  // one more after a period's work, before the next wait; the diagnostics at their own rate.
+  LoopClock clock;
+  LoopClock::Now now = clock.now();
+  int64_t next_diagnostics_mono_ns = now.mono_ns;
   while (ros::ok()) {
-    waitForFrameOrDeadline(driver.fd(), next_period_mono_ns);
-    const int64_t now_real_ns = realtimeNs();
+    waitForFrameOrDeadline(driver.fd(), now.mono_ns, next_period_mono_ns);
+    now = clock.now();
+    const int64_t now_real_ns = now.real_ns, now_mono_ns = now.mono_ns;
     driver.processIncoming(now_real_ns);
     if (feedback.update(driver, now_real_ns)) states_pub.publish(feedback.states);
-    const int64_t now_mono_ns = monotonicNs();
     if (now_mono_ns < next_period_mono_ns) continue;
-    const int64_t period_real_ns = realtimeNs();  // this period's start, on the stamps' clock
+    const int64_t period_real_ns = now_real_ns;  // this period's start, on the stamps' clock
     next_period_mono_ns += period_ns;
     if (next_period_mono_ns <= now_mono_ns) {  // a whole period late: no burst, restart
       ++counters.overruns;
@@ -610,7 +619,11 @@ int main(int argc, char** argv) {
     }
     state_pub.publish(toControllerStateMsg(out, now_real_ns));
     publishLimitedCommand(cmd_out_pub, out, period_real_ns);
-    diagnostics.update();
+    if (now_mono_ns >= next_diagnostics_mono_ns) {  // the updater's own period decides further
+      diagnostics.update();
+      next_diagnostics_mono_ns = now_mono_ns + kDiagnosticsCheckNs;
+    }
+    now = clock.now();  // the period's work took time: the next wait starts from here
   }
   driver.sendVoltages(0.0, 0.0, false, realtimeNs());
   return 0;

@@ -186,6 +186,25 @@ TEST(SocketCanConfig, ValidateNamesTheParameter) {
   EXPECT_EQ(c.validate()[0], "send_buffer_bytes = -1 must be in 0..2147483647");
 }
 
+TEST(LoopClock, BothClocksFromOneReadAgreeWithTheSystemClocks) {
+  LoopClock clock;
+  int64_t previous_mono = 0;
+  for (int i = 0; i < 1000; ++i) {
+    const int64_t real_before = realtimeNs(), mono_before = monotonicNs();
+    const LoopClock::Now n = clock.now();
+    const int64_t real_after = realtimeNs(), mono_after = monotonicNs();
+    ASSERT_GE(n.mono_ns, mono_before);
+    ASSERT_LE(n.mono_ns, mono_after);
+    ASSERT_GE(n.mono_ns, previous_mono);
+    previous_mono = n.mono_ns;
+    // Realtime from the offset: between the two reads around it, up to the offset's own
+    // reading uncertainty (the two reads it averages) and NTP's slew over a second.
+    constexpr int64_t kSlackNs = 1000000;  // [ns]
+    EXPECT_GE(n.real_ns, real_before - kSlackNs);
+    EXPECT_LE(n.real_ns, real_after + kSlackNs);
+  }
+}
+
 TEST(SocketCan, ClosedSocketRefusesEverything) {
   SocketCan can;
   EXPECT_EQ(can.state(), CanState::closed);
@@ -195,6 +214,12 @@ TEST(SocketCan, ClosedSocketRefusesEverything) {
   int64_t stamp = 0;
   EXPECT_EQ(can.receive(f, stamp), ReceiveResult::failed);
   EXPECT_EQ(can.status().tx_not_ready, 1u);
+  const CanFrame two[2] = {dataFrame(0x201, {1}), dataFrame(0x202, {2})};
+  SendResult results[2];
+  EXPECT_EQ(can.sendBatch(two, 2, results), 0u);
+  EXPECT_EQ(results[0], SendResult::not_ready);
+  EXPECT_EQ(results[1], SendResult::not_ready);
+  EXPECT_EQ(can.status().tx_not_ready, 3u);
 }
 
 TEST(SocketCan, MissingInterfaceIsInterfaceDownWithEnodevNamingIt) {
@@ -324,6 +349,60 @@ TEST_F(SocketCanOnVcan, SentFrameReachesThePeerUnchanged) {
   bad.id = 0x800;
   EXPECT_EQ(can.send(bad), SendResult::failed);
   EXPECT_EQ(can.state(), CanState::ready) << "an invalid frame does not touch the socket";
+}
+
+TEST_F(SocketCanOnVcan, BatchReachesThePeerInOrderUnchanged) {
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  RawPeer peer(kIface);
+  const CanFrame frames[2] = {dataFrame(0x201, {0xDC, 0x05, 0x01, 0x00}),
+                              dataFrame(0x202, {0x24, 0xFA, 0x01, 0x07})};
+  SendResult results[2];
+  ASSERT_EQ(can.sendBatch(frames, 2, results), 2u);
+  EXPECT_EQ(results[0], SendResult::sent);
+  EXPECT_EQ(results[1], SendResult::sent);
+  const std::vector<can_frame> got = peer.drain();
+  ASSERT_EQ(got.size(), 2u);
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(got[i].can_id, frames[i].id);
+    ASSERT_EQ(got[i].len, 4);
+    EXPECT_EQ(std::memcmp(got[i].data, frames[i].data.data(), 4), 0);
+  }
+  EXPECT_EQ(can.status().tx_frames, 2u);
+  // An invalid frame is refused by itself, as send() refuses it; the valid one goes out.
+  CanFrame mixed[2] = {frames[0], frames[1]};
+  mixed[1].id = 0x800;
+  ASSERT_EQ(can.sendBatch(mixed, 2, results), 1u);
+  EXPECT_EQ(results[0], SendResult::sent);
+  EXPECT_EQ(results[1], SendResult::failed);
+  EXPECT_EQ(peer.drain().size(), 1u);
+  EXPECT_EQ(can.state(), CanState::ready);
+  // More than kMaxSendBatch: nothing written.
+  CanFrame many[kMaxSendBatch + 1];
+  SendResult many_results[kMaxSendBatch + 1];
+  for (CanFrame& f : many) f = frames[0];
+  EXPECT_EQ(can.sendBatch(many, kMaxSendBatch + 1, many_results), 0u);
+  EXPECT_EQ(many_results[0], SendResult::failed);
+  EXPECT_TRUE(peer.drain().empty());
+}
+
+TEST_F(SocketCanOnVcan, BatchIntoAFullDeviceQueueIsQueueFullForTheRestAndCounted) {
+  PlugQdisc plug(3 * 16);  // three classic frames (skb->len 16 B each)
+  ASSERT_TRUE(plug.ok()) << kNoPlug;
+  SocketCan can;
+  ASSERT_TRUE(can.open(vcanConfig({0x7F0}))) << can.status().message;
+  CanFrame frames[5];
+  for (int i = 0; i < 5; ++i) frames[i] = dataFrame(0x201, {static_cast<uint8_t>(i)});
+  SendResult results[5];
+  EXPECT_EQ(can.sendBatch(frames, 5, results), 3u);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(results[i], i < 3 ? SendResult::sent : SendResult::queue_full) << i;
+  }
+  EXPECT_EQ(can.status().tx_queue_full, 2u);
+  EXPECT_EQ(can.status().tx_frames, 3u);
+  EXPECT_EQ(can.state(), CanState::ready);
+  ASSERT_TRUE(plug.release());
+  EXPECT_EQ(can.sendBatch(frames, 1, results), 1u);
 }
 
 TEST_F(SocketCanOnVcan, BusOffErrorFrameRefusesSendsUntilRecover) {
