@@ -161,18 +161,30 @@ void sampleFeedback(std::array<SimulatedMotorController, 2>& ctl,
   for (int i = 0; i < 2; ++i) tx[i].sample(ctl[i].feedback(ticks[i], current(i)), sample_mono_ns);
 }
 
-/// The frames whose send time has come, each with the counter of the frames sent before it.
+/// The frames whose send time has come, each with the counter of the frames its controller
+/// sent before it: one frame of each controller per sendmmsg (the base is woken once for the
+/// pair), as long as any is due.
 void sendDueFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
                      std::array<FeedbackTransmitter, 2>& tx, int64_t now_mono_ns) {
-  for (int i = 0; i < 2; ++i) {
-    protocol::EncoderFeedback fb;
-    while (tx[i].take(now_mono_ns, fb)) {
+  for (;;) {
+    CanFrame frames[2];
+    int owner[2] = {0, 0};
+    std::size_t n = 0;
+    bool took = false;
+    for (int i = 0; i < 2; ++i) {
+      protocol::EncoderFeedback fb;
+      if (!tx[i].take(now_mono_ns, fb)) continue;
+      took = true;
       fb.counter = ctl[i].feedbackCounter();
-      CanFrame out;
-      if (protocol::encodeFeedback(ctl[i].nodeId(), fb, out) == protocol::CodecStatus::ok &&
-          can.send(out) == SendResult::sent) {
-        ctl[i].feedbackSent();
+      if (protocol::encodeFeedback(ctl[i].nodeId(), fb, frames[n]) == protocol::CodecStatus::ok) {
+        owner[n++] = i;
       }
+    }
+    if (!took) return;
+    SendResult sent[2];
+    can.sendBatch(frames, n, sent);
+    for (std::size_t k = 0; k < n; ++k) {
+      if (sent[k] == SendResult::sent) ctl[owner[k]].feedbackSent();
     }
   }
 }
@@ -180,15 +192,18 @@ void sendDueFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ct
 void sendHeartbeats(SocketCan& can, std::array<SimulatedMotorController, 2>& ctl,
                     const std::array<FeedbackTransmitter, 2>& tx, double supply_voltage,
                     int64_t now_mono_ns) {
+  CanFrame frames[2];
+  std::size_t n = 0;
   for (int i = 0; i < 2; ++i) {
     SimulatedMotorController& c = ctl[i];
     if (tx[i].silent(now_mono_ns)) continue;  // a silent transmitter sends nothing
-    CanFrame out;
-    if (protocol::encodeHeartbeat(c.nodeId(), c.takeHeartbeat(supply_voltage), out) ==
+    if (protocol::encodeHeartbeat(c.nodeId(), c.takeHeartbeat(supply_voltage), frames[n]) ==
         protocol::CodecStatus::ok) {
-      can.send(out);
+      ++n;
     }
   }
+  SendResult sent[2];
+  can.sendBatch(frames, n, sent);
 }
 
 }  // namespace
