@@ -410,6 +410,22 @@ bool reconfigure(const std::vector<std::pair<std::string, double>>& doubles,
   return echoed.__fromMessage__(srv.response.config);
 }
 
+/// How many other nodes publish /rosout, from the master (getSystemState).
+std::size_t rosoutPublishers() {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  if (!ros::master::execute("getSystemState", args, result, payload, true)) return 1;
+  for (int i = 0; i < payload[0].size(); ++i) {
+    if (static_cast<std::string>(payload[0][i][0]) != "/rosout") continue;
+    std::size_t n = 0;
+    for (int j = 0; j < payload[0][i][1].size(); ++j) {
+      if (static_cast<std::string>(payload[0][i][1][j]) != ros::this_node::getName()) ++n;
+    }
+    return n;
+  }
+  return 1;
+}
+
 }  // namespace
 
 TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAreRefused) {
@@ -420,13 +436,12 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   ASSERT_TRUE(pnh.getParam("linear/x/max_acceleration", a_max));
   const double dt = 1.0 / rate;
   constexpr double v_cmd = 0.5, v_new = 0.3, kp_new = 1.0;  // [m/s], [m/s], [V·s/rad]
-  // base_controller's log lines about reconfiguration, from rosout's /rosout_agg: the rosout
-  // node has listened to base_controller since its start, while a subscription to /rosout made
-  // here may connect after the first reconfiguration's line has gone by.
+  // base_controller's log lines about reconfiguration, from /rosout (the subscription is
+  // connected to every node that publishes there before the first reconfiguration, below).
   std::mutex log_mutex;
   std::vector<rosgraph_msgs::Log> log;
   const ros::Subscriber log_sub = nh_.subscribe<rosgraph_msgs::Log>(
-      "/rosout_agg", 1000, [&](const rosgraph_msgs::Log::ConstPtr& m) {
+      "/rosout", 1000, [&](const rosgraph_msgs::Log::ConstPtr& m) {
         if (m->name != "/base_controller" || m->msg.find("reconfigur") == std::string::npos) return;
         std::lock_guard<std::mutex> l(log_mutex);
         log.push_back(*m);
@@ -447,7 +462,9 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ASSERT_TRUE(
       ros::service::waitForService("base_controller/set_parameters", ros::Duration(kUmlTimeout)));
-  ASSERT_TRUE(waitFor([&] { return log_sub.getNumPublishers() > 0; }, kUmlTimeout));
+  ASSERT_TRUE(
+      waitFor([&] { return log_sub.getNumPublishers() >= rosoutPublishers(); }, kUmlTimeout))
+      << log_sub.getNumPublishers() << " of " << rosoutPublishers() << " /rosout publishers";
   diff_drive_can::BaseControllerConfig c;
   ASSERT_TRUE(reconfigure({}, c));  // an empty set: the values in effect, the start-up's
   EXPECT_EQ(c.linear_x_max_velocity, 0.6);
