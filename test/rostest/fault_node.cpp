@@ -194,6 +194,15 @@ bool timedFault(Bus& bus, const std::string& tool, const std::vector<std::string
   { std::ofstream(fifo) << "go\n"; }  // opening for writing waits for the reader
   batch.join();
   ::unlink(fifo.c_str());
+  // The silence ends with the first frame after the fault is undone (on a fast guest it may
+  // not have come yet when the tool returns).
+  const ros::WallTime undone = ros::WallTime::now();
+  waitFor(
+      [&] {
+        const auto t = bus.times(watch_id);
+        return !t.empty() && t.back() > undone;
+      },
+      kUmlTimeout);
   const auto t = bus.times(watch_id);
   measured = 0.0;
   for (size_t i = 1; i < t.size(); ++i) measured = std::max(measured, (t[i] - t[i - 1]).toSec());
