@@ -13,8 +13,10 @@ Writes one JSON file: {"machine": ..., "rates": [...], "latency": [...], "floors
 The highest rate runs once more with base_controller's socket loop under SCHED_FIFO
 (--fifo-priority, ~realtime_priority). The lower rates and that run take a third of
 --seconds. Takes about 6 minutes with the defaults.
+  - at the highest rate, the system calls per control period of base_controller and motor_sim
+    (strace -c, --syscalls seconds, in a run of its own).
 Usage: guest_timing.py OUT.json [--rates 100,500,1000] [--seconds 60] [--samples 10000]
-                                [--fifo-priority 50]
+                                [--fifo-priority 50] [--syscalls 10]
 """
 import argparse
 import json
@@ -130,6 +132,52 @@ def measure_rate(rate, seconds, realtime_priority):
         stack.stop()
 
 
+def strace_counts(path):
+    """{syscall: calls} from the table `strace -c -o path` writes."""
+    counts = {}
+    with open(path) as f:
+        for line in f:
+            fields = line.split()
+            # % time, seconds, usecs/call, calls, [errors,] syscall
+            if len(fields) >= 5 and fields[-1] != "total" and fields[3].isdigit():
+                counts[fields[-1]] = int(fields[3])
+    return counts
+
+
+def measure_syscalls(rate, seconds):
+    """System calls per control period of base_controller (all its threads) and of motor_sim,
+    counted by `strace -c -f` attached for `seconds` while the stack runs at `rate` (strace
+    slows what it traces: the counts per period hold, the timing of this run does not)."""
+    stack = Stack(control_rate=rate)
+    try:
+        result = {"control_rate": rate, "seconds": seconds}
+        tracers = []
+        for name in ("base_controller", "motor_sim"):
+            pid = pids_of(name)[0]
+            out = "/tmp/guest_timing_strace_%s.txt" % name
+            tracers.append((name, out, subprocess.Popen(
+                ["strace", "-c", "-f", "-p", str(pid), "-o", out],
+                stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)))
+        time.sleep(seconds)
+        counts = {}
+        for name, out, proc in tracers:
+            proc.send_signal(signal.SIGINT)
+            proc.wait(timeout=60)
+            counts[name] = strace_counts(out)
+        # The periods the loop ran while traced: one command write per period (sendmmsg of the
+        # pair; before it, two write()s of a frame each).
+        base = counts["base_controller"]
+        periods = base.get("sendmmsg") or base.get("write", 0) / 2.0
+        result["periods"] = periods
+        for name, c in counts.items():
+            result[name] = {"per_period": round(sum(c.values()) / max(periods, 1), 2),
+                            "top": {k: round(v / max(periods, 1), 2) for k, v in
+                                    sorted(c.items(), key=lambda kv: -kv[1])[:8]}}
+        return result
+    finally:
+        stack.stop()
+
+
 def measure_latency(rate, samples, realtime_priority):
     stack = Stack(control_rate=rate, realtime_priority=realtime_priority, latency="true")
     try:
@@ -172,6 +220,9 @@ def main():
     ap.add_argument("--samples", type=int, default=10000)
     ap.add_argument("--fifo-priority", type=int, default=50,
                     help="one more run at the highest rate with ~realtime_priority (0: none)")
+    ap.add_argument("--syscalls", type=float, default=10.0,
+                    help="seconds of strace -c at the highest rate: system calls per period "
+                         "(0: none)")
     a = ap.parse_args()
     rates = [float(r) for r in a.rates.split(",")]
     report = {"kernel": platform.release(), "cpus": os.cpu_count(), "seconds": a.seconds,
@@ -190,6 +241,11 @@ def main():
         result["realtime_priority"] = priority
         report["rates"].append(result)
         print("  " + json.dumps(result), flush=True)
+    if a.syscalls > 0:
+        print("guest_timing: system calls per period at %g Hz (strace -c, %g s)"
+              % (rates[-1], a.syscalls), flush=True)
+        report["syscalls"] = measure_syscalls(rates[-1], a.syscalls)
+        print("  " + json.dumps(report["syscalls"]), flush=True)
     print("guest_timing: latency at %g Hz, %d samples" % (rates[-1], a.samples), flush=True)
     report["latency"] = measure_latency(rates[-1], a.samples, 0)
     print("guest_timing: floors, %d samples" % a.samples, flush=True)

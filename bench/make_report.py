@@ -91,17 +91,27 @@ def fmt(x, digits=3):
     return "%.*g" % (digits, x)
 
 
+def library_build(build_type):
+    """The Google Benchmark library's build, and why a debug one does not bias the numbers."""
+    if build_type != "debug":
+        return "Google Benchmark library built as %s" % build_type
+    return ("Google Benchmark library: Debian's build without NDEBUG (\"debug\"), which only "
+            "starts, stops and reports each batch of iterations; the timed loop "
+            "(`for (auto _ : state)`) is inline in benchmark.h and compiled here in Release, so "
+            "the per-iteration numbers hold")
+
+
 class Report:
     def __init__(self, args, core):
         ctx = core["context"]
         self.caption = (
             "*Machine: %s (%s logical CPUs, %s MHz), kernel %s, load average at the start %s, "
-            "pinned: %s. Build: %s; Google Benchmark library built as %s. Date: %s. "
-            "Command: `%s`.*"
+            "pinned: %s. Build: %s; %s. Date: %s. Command: `%s`.*"
             % (cpu_model(), ctx.get("num_cpus", "?"), ctx.get("mhz_per_cpu", "?"),
                platform.release(), ", ".join("%.2f" % x for x in ctx.get("load_avg", [])) or "?",
                args.cpu, ctx.get("build", "?").strip(),
-               ctx.get("library_build_type", "?"), ctx.get("date", "?"), args.command))
+               library_build(ctx.get("library_build_type", "?")), ctx.get("date", "?"),
+               args.command))
         self.anchor = ctx.get("anchor", "anchor unavailable")
         self.odometry_input = ctx.get("odometry_input", "?")
         self.have_anchor = self.anchor != "anchor unavailable"
