@@ -187,7 +187,7 @@ if(CATKIN_ENABLE_TESTING)
       drive_wheel_setpoints fault_bus_off fault_controller_restart fault_foreign_commands
       fault_forged_tick_jump fault_interface_down fault_malformed_feedback fault_random_frames
       fault_replayed_feedback fault_silent_controller fault_silent_transmitter fault_unrelated_flood
-      identify_online_drifted node_config
+      identify_online_drifted identify_online_matches node_config
       startup_bad_realtime_priority startup_bad_urdf startup_negative_radius timeout_disabled two_robots)
     add_rostest(test/rostest/${name}.test)
   endforeach()

@@ -4,14 +4,19 @@
 // uses (a payload, a soft tyre, a worn gearbox). The node wires; OnlineIdentification decides.
 // Publishes ~parameters (Float64MultiArray, P = [M11 M12 M22 B11 B12 B22]) and ~covariance
 // (36, row-major) at ~publish_rate, and the diagnostics status "Identified dynamics": OK while
-// warming up or matching, WARN naming the parameters that drifted beyond ~drift_fraction of
-// the loaded model's scale (robot_model, or its identified: block).
+// warming up or matching, OK "record too poor to judge" naming the parameters whose bias from
+// the encoder stamps' jitter alone exceeds half of ~drift_fraction (the timing gate,
+// online_identification.h), WARN naming the judged parameters that drifted beyond
+// ~drift_fraction of the loaded model's scale (robot_model, or its identified: block).
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diff_drive_can/ControllerState.h>
 #include <diff_drive_can/WheelStates.h>
 #include <diff_drive_can/WheelVoltages.h>
 #include <ros/ros.h>
 #include <std_msgs/Float64MultiArray.h>
+
+#include <cstdio>
+#include <string>
 
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/online_identification.h"
@@ -21,8 +26,19 @@ using namespace diff_drive_can;
 
 namespace {
 
-/// The diagnostics of one verdict: the model's and the estimate's P, the update count, and OK
-/// (warming up, matches) or WARN (drifted, naming the parameters).
+/// "record too poor to judge M11 M12 M22: encoder stamps jitter σ = 2.1 ms, which alone biases
+/// them by up to 48 %".
+std::string tooPoorToJudge(const DriftVerdict& d) {
+  char numbers[128];
+  std::snprintf(numbers, sizeof numbers,
+                ": encoder stamps jitter σ = %.2g ms, which alone biases them by up to %.0f %%",
+                1e3 * d.stamp_sigma, 100 * d.largestUnjudgeableBias());
+  return "record too poor to judge " + d.unjudgeableNames() + numbers;
+}
+
+/// The diagnostics of one verdict: the model's and the estimate's P, the timing gate's numbers
+/// (σ_t, each P_j's predicted bias, the parameters not judged), the update count, and OK
+/// (warming up, matches, record too poor to judge) or WARN (drifted, naming the parameters).
 void reportVerdict(const OnlineIdentification& online,
                    diagnostic_updater::DiagnosticStatusWrapper& s) {
   const Vector6d P = online.parameters();
@@ -31,11 +47,20 @@ void reportVerdict(const OnlineIdentification& online,
     s.add(std::string(parameterName(j)) + " (model)", online.modelParameters()(j));
     s.add(std::string(parameterName(j)) + " (estimate)", P(j));
   }
+  s.add("stamp jitter sigma [ms]", 1e3 * d.stamp_sigma);
+  for (int j = 0; j < 6; ++j) {
+    s.add(std::string(parameterName(j)) + " predicted bias [%]", 100 * d.predicted_bias(j));
+  }
+  s.add("not judged", d.unjudgeableNames());
+  s.add("drifted", d.status == DriftStatus::drifted ? d.driftedNames() : std::string());
   s.add("updates", d.updates);
   if (d.status == DriftStatus::drifted) {
-    s.summary(diagnostic_msgs::DiagnosticStatus::WARN,
-              "robot differs from the model: " + d.driftedNames() +
-                  " (re-identify: doc/identification.md)");
+    std::string message = "robot differs from the model: " + d.driftedNames() +
+                          " (re-identify: doc/identification.md)";
+    if (!d.unjudgeableNames().empty()) message += "; " + tooPoorToJudge(d);
+    s.summary(diagnostic_msgs::DiagnosticStatus::WARN, message);
+  } else if (d.status == DriftStatus::too_poor_to_judge) {
+    s.summary(diagnostic_msgs::DiagnosticStatus::OK, tooPoorToJudge(d));
   } else {
     s.summary(diagnostic_msgs::DiagnosticStatus::OK, toString(d.status));
   }
@@ -104,7 +129,8 @@ int main(int argc, char** argv) {
   });
   ROS_INFO(
       "identify_online: RLS (lambda = %g) from %s M_V, B_V; WARN beyond %.0f %% of scale "
-      "after %lld updates",
+      "after %lld updates (parameters the stamps' jitter biases by more than half that: not "
+      "judged)",
       op.rls.forgetting_factor, identified ? "identified" : "robot_model", 100 * op.drift_fraction,
       static_cast<long long>(op.min_updates));
   ros::spin();
