@@ -12,7 +12,8 @@
 // x += Δs·cosθ exactly. cos(θ + h), sin(θ + h) come by angle addition from cos θ, sin θ, which
 // are carried from step to step (rotated by 2h) and evaluated afresh every kTrigRefreshInterval
 // steps and after any step with |h| ≥ kSmallAngleThreshold: a period costs no libm call. x, y, θ
-// are compensated (Neumaier) sums, so 1e5 steps round like one: a 9.5 m circle closes to ~1e-14 m.
+// are compensated sums (each addition's rounding error, exact by TwoSum, carried along), so 1e5
+// steps round like one: a 9.5 m circle closes to ~1e-14 m.
 //
 // Twist: displacement over elapsed sample time across a window of `velocity_window` seconds,
 //   v = (s_now − s_old)/(t_now − t_old),  ω = (θ_now − θ_old)/(t_now − t_old),
@@ -24,8 +25,8 @@
 // lags by (t_now − t_old)/2 ≈ velocity_window/2 (twistDelay()). A longer window averages
 // more encoder quantisation (σ_v ∝ 1/window) at the cost of more lag.
 //
-// Covariance (seed's ᵛT_W and the Jacobians of the arc update, per step, element by element
-// on the symmetric 3×3 P, no temporaries):
+// Covariance (seed's ᵛT_W and the Jacobians of the arc update, per step, by hand on the blocks
+// of the symmetric 3×3 P: F is the identity plus a column, G = J·ᵛT_W with J's θ row [0 1]):
 //   P ← F·P·Fᵀ + G·Q·Gᵀ,  F = ∂q⁺/∂q,  G = ∂q⁺/∂[Δφ_D Δφ_E],
 //   Q = diag(k·|Δφ_D|, k·|Δφ_E|)  with k = slip_variance_rate (wheel slip, grows with travel).
 // Encoder quantisation adds σ_q² = encoder_resolution²/12 per reading, but it does not
@@ -103,8 +104,8 @@ class Odometry {
   /// path length and heading change, not pose, so the twist is unaffected.
   void resetPose(double x, double y, double heading);
 
-  double x() const { return x_ + x_c_; }                    ///< [m]
-  double y() const { return y_ + y_c_; }                    ///< [m]
+  double x() const { return position_.x() + position_c_.x(); }  ///< [m]
+  double y() const { return position_.y() + position_c_.y(); }  ///< [m]
   double heading() const { return heading_ + heading_c_; }  ///< θ in [−π, π] (to rounding) [rad]
   double linear() const { return linear_; }                 ///< v, mean over the window [m/s]
   double angular() const { return angular_; }               ///< ω, mean over the window [rad/s]
@@ -121,9 +122,13 @@ class Odometry {
   const OdometryParameters& parameters() const { return params_; }
 
  private:
-  /// Upper triangle of a symmetric 3×3 covariance of [x y θ] [m², m·rad, rad²].
+  /// Symmetric 3×3 covariance of [x y θ] in blocks for 2-wide arithmetic: the x, y block (both
+  /// triangles, so that its updates are column operations), the x, y entries of column θ and
+  /// P_θθ. poseCovariance() takes P_xy from the lower triangle.
   struct SymmetricCovariance {
-    double xx = 0, xy = 0, xt = 0, yy = 0, yt = 0, tt = 0;
+    Eigen::Matrix2d xy = Eigen::Matrix2d::Zero();     ///< [P_xx P_xy; P_yx P_yy] [m²]
+    Eigen::Vector2d cross = Eigen::Vector2d::Zero();  ///< [P_xθ P_yθ] [m·rad]
+    double tt = 0.0;                                  ///< P_θθ [rad²]
   };
   struct WindowSample {
     int64_t stamp_ns;  ///< sample stamp [ns]
@@ -131,44 +136,48 @@ class Odometry {
     double theta;      ///< cumulative heading change since the baseline [rad]
   };
 
-  void integratePose(double ds, double dtheta, double dphi_D, double dphi_E);
-  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step: ds = Δs [m], c, s = cos, sin of the mean heading
-  /// θ + h (h = Δθ/2 [rad]), sinc_h = sinc(h), dsinc_h = sinc'(h), dphi_D, dphi_E = Δφ_D, Δφ_E
-  /// [rad].
-  void propagateCovariance(double ds, double c, double s, double sinc_h, double dsinc_h,
-                           double dphi_D, double dphi_E);
+  /// ds = Δs [m], h = Δθ/2 [rad], dphi_D, dphi_E = Δφ_D, Δφ_E [rad].
+  void integratePose(double ds, double h, double dphi_D, double dphi_E);
+  /// P ← F·P·Fᵀ + G·Q·Gᵀ for one arc step: ds = Δs [m], d = [Δx Δy] [m], n = [cos α sin α]
+  /// of the mean heading α = θ + h (h = Δθ/2 [rad]), sinc_h = sinc(h), dsinc_h = sinc'(h) (used
+  /// only with slip), dphi_D, dphi_E = Δφ_D, Δφ_E [rad].
+  void propagateCovariance(double ds, const Eigen::Vector2d& d, const Eigen::Vector2d& n,
+                           double sinc_h, double dsinc_h, double dphi_D, double dphi_E);
   void pushWindowSample(int64_t stamp_ns);
-  /// cos_heading_, sin_heading_ from heading().
+  /// heading_dir_ from heading().
   void refreshHeadingTrig();
   /// P += G₀·Σ_q·G₀ᵀ: one reading's quantisation mapped to the pose at the current heading.
   void addReadingCovariance(SymmetricCovariance& P) const;
   const WindowSample& windowAt(std::size_t i) const;  ///< 0 = oldest
 
   OdometryParameters params_;
-  Eigen::Matrix2d T_VW_;     ///< ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ] [m, rad]
-  double sigma_q2_ = 0.0;    ///< quantisation variance of one reading [rad²]
+  Eigen::Matrix2d T_VW_;       ///< ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ] [m, rad]
+  Eigen::Matrix2d T_VW_half_;  ///< diag(1, ½)·ᵛT_W: [Δφ_D Δφ_E] [rad] → [Δs Δθ/2] [m, rad]
+  double sigma_q2_ = 0.0;      ///< quantisation variance of one reading [rad²]
   double reading_ss_ = 0.0;  ///< σ_q²·|row 0 of ᵛT_W|² [m²] (addReadingCovariance)
   double reading_st_ = 0.0;  ///< σ_q²·row 0 · row 1 of ᵛT_W [m·rad]
   double reading_tt_ = 0.0;  ///< σ_q²·|row 1 of ᵛT_W|² [rad²]
   int64_t window_ns_ = 0;    ///< velocity_window [ns]
   bool covariance_enabled_;  ///< encoder_resolution or slip_variance_rate set
   Eigen::Matrix2d T_WV_;  ///< ᵂT_V = (ᵛT_W)⁻¹: [Δs Δθ] [m, rad] → [Δφ_D Δφ_E] [rad]
-  /// Products of ᵛT_W's entries for M = ᵛT_W·Q·ᵀᵛT_W: t₀₀², t₀₁², t₀₀t₁₀, t₀₁t₁₁, t₁₀², t₁₁².
-  std::array<double, 6> T_VW_sq_;
+  /// M = ᵛT_W·Q·ᵀᵛT_W = |Δφ_D|·k·t_D·t_Dᵀ + |Δφ_E|·k·t_E·t_Eᵀ (t_D, t_E the columns of ᵛT_W):
+  /// the constant k·t·tᵀ of each wheel per radian, [M_ss M_sθ] [m²/rad, m/rad] and M_θθ [1/rad].
+  Eigen::Vector2d slip_D_, slip_E_;
+  double slip_tt_D_ = 0.0, slip_tt_E_ = 0.0;
+  bool slip_enabled_ = false;  ///< slip_variance_rate > 0
 
   // Pose as compensated sums value + rounding error (see addCompensated in the source).
-  double x_ = 0.0;            ///< [m]
-  double y_ = 0.0;            ///< [m]
-  double heading_ = 0.0;      ///< [rad], wrapped to [−π, π]
-  double x_c_ = 0.0;          ///< rounding error carried with x_ [m]
-  double y_c_ = 0.0;          ///< rounding error carried with y_ [m]
-  double heading_c_ = 0.0;    ///< rounding error carried with heading_ [rad]
-  double cos_heading_ = 1.0;  ///< cos heading() [1]
-  double sin_heading_ = 0.0;  ///< sin heading() [1]
-  int trig_age_ = 0;          ///< rotations since cos_heading_, sin_heading_ were evaluated
-  double linear_ = 0.0;       ///< [m/s]
-  double angular_ = 0.0;      ///< [rad/s]
-  SymmetricCovariance P_;     ///< propagated pose covariance (without the latest reading)
+  Eigen::Vector2d position_ = Eigen::Vector2d::Zero();       ///< [x y] [m]
+  Eigen::Vector2d position_c_ = Eigen::Vector2d::Zero();     ///< rounding error of position_ [m]
+  Eigen::Vector2d heading_dir_ = Eigen::Vector2d(1.0, 0.0);  ///< [cos θ sin θ] of heading() [1]
+  double heading_ = 0.0;                                     ///< [rad], wrapped to [−π, π]
+  int trig_age_ = 0;  ///< rotations since heading_dir_ was evaluated
+  // Not next to heading_: GCC would fuse their two updates into one 16-byte access, which the
+  // next update's load cannot forward from the two 8-byte stores (a stall on every sample).
+  double heading_c_ = 0.0;  ///< rounding error carried with heading_ [rad]
+  double linear_ = 0.0;     ///< [m/s]
+  double angular_ = 0.0;    ///< [rad/s]
+  SymmetricCovariance P_;   ///< propagated pose covariance (without the latest reading)
 
   bool has_baseline_ = false;
   bool baseline_counted_ = false;  ///< its reading's covariance is in P_, no update since
@@ -179,6 +188,8 @@ class Odometry {
   std::array<WindowSample, kWindowCapacity> window_;
   std::size_t window_begin_ = 0;  ///< index of the oldest sample in window_
   std::size_t window_size_ = 0;   ///< number of samples in window_
+  int64_t span_ns_ = 0;           ///< t_now − t_old of the latest twist [ns]
+  double inv_span_ = 0.0;         ///< 1/(t_now − t_old) [1/s]
 };
 
 }  // namespace diff_drive_can

@@ -295,8 +295,9 @@ def test_nothing_boots_is_one_error_line_and_the_log_path(tmp_path):
     assert "kernel %s): UML %s panics on this CPU" % (
         stock_version(), stock_version().rsplit(".", 1)[0]) in lines[0]
     for mode in ("on", "off"):  # the newer kernel was tried in both modes
-        assert "user-mode-linux 9.9um1 (kernel 9.9.1, seccomp=%s) from " % mode in lines[0]
-    assert lines[0].count("UML 9.9 panics on this CPU") == 2
+        assert "user-mode-linux 9.9um1 (kernel 9.9.1, seccomp=%s) from " % mode in lines[0], \
+            lines[0].split("; ")
+    assert lines[0].count("UML 9.9 panics on this CPU") == 2, lines[0].split("; ")
     log = lines[1].split("console log: ", 1)[1]
     assert "Kernel panic" in open(log).read()
 

@@ -337,6 +337,108 @@ TEST(Odometry, SlipCovarianceGrowsWithDistanceNotWithSampleRate) {
   }
 }
 
+TEST(Odometry, PoseCovarianceMatchesThePlainPropagationOverRandomSteps) {
+  // The hand-written propagation against P ← F·P·Fᵀ + G·Q·Gᵀ written out with Eigen, step by
+  // step, for the exact arc q⁺ = q + [Δs·cos α·sinc h, Δs·sin α·sinc h, Δθ]ᵀ (α = θ + h,
+  // h = Δθ/2, θ the heading before the step):
+  //   F = ∂q⁺/∂q = [1 0 −Δs·sin α·sinc h; 0 1 Δs·cos α·sinc h; 0 0 1],
+  //   G = ∂q⁺/∂[Δφ_D Δφ_E] = J·ᵛT_W,  J = ∂q⁺/∂[Δs Δθ] =
+  //       [cos α·sinc h, Δs/2·(−sin α·sinc h + cos α·sinc'h);
+  //        sin α·sinc h, Δs/2·( cos α·sinc h + sin α·sinc'h);
+  //        0,            1],
+  //   Q = diag(k·|Δφ_D|, k·|Δφ_E|),
+  // from the baseline reading's G₀·Σ_q·G₀ᵀ (G₀ = ᑫT_V(θ)·ᵛT_W, Σ_q = σ_q²·I), and with the
+  // latest reading's G₀·Σ_q·G₀ᵀ added when queried. Steps: ordinary, straight (Δθ = 0 exactly),
+  // on the spot (Δs = 0), tiny and large turns (|h| on both sides of kSmallAngleThreshold),
+  // backwards, standing still, duplicate stamps. Every element agrees to 1e-12 relative, scaled
+  // as a correlation: |P_ij − P_ref,ij| ≤ 1e-12·√(P_ref,ii·P_ref,jj).
+  auto sinc = [](double h) { return h == 0.0 ? 1.0 : std::sin(h) / h; };
+  auto dsinc = [](double h) {  // sinc'(h) = (h·cos h − sin h)/h², in long double (cancellation)
+    const long double hl = h;
+    if (std::abs(h) < 1e-4) return static_cast<double>(-hl / 3 + hl * hl * hl / 30);
+    return static_cast<double>((hl * std::cos(hl) - std::sin(hl)) / (hl * hl));
+  };
+  struct Robot {
+    double r_D, r_E, b;
+  };
+  for (const Robot& robot : {Robot{0.05, 0.05, 0.3}, Robot{0.11, 0.097, 0.52}}) {
+    OdometryParameters p = params(robot.r_D, robot.r_E, robot.b);
+    p.encoder_resolution = 2.0 * kPi / 4096.0;
+    p.slip_variance_rate = 3e-4;
+    const double k = p.slip_variance_rate, s2 = p.encoder_resolution * p.encoder_resolution / 12.0;
+    Eigen::Matrix2d T_VW;  // ᵛT_W: [Δφ_D Δφ_E] → [Δs Δθ]
+    T_VW << robot.r_D / 2.0, robot.r_E / 2.0, robot.r_D / robot.b, -robot.r_E / robot.b;
+    auto readingCovariance = [&](double theta) {  // G₀·Σ_q·G₀ᵀ
+      Eigen::Matrix<double, 3, 2> T_qV;           // ᑫT_V(θ): [Δs Δθ] → [Δx Δy Δθ]
+      T_qV << std::cos(theta), 0.0, std::sin(theta), 0.0, 0.0, 1.0;
+      const Eigen::Matrix<double, 3, 2> G0 = T_qV * T_VW;
+      return Eigen::Matrix3d(s2 * G0 * G0.transpose());
+    };
+    Odometry odom(p);
+    odom.resetPose(0.4, -1.2, 2.9);
+    ASSERT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::kBaselineSet);
+    Eigen::Matrix3d P_ref = readingCovariance(odom.heading());
+    int64_t t = 0;
+    int large_turns = 0, straight = 0;
+    for (int step = 0; step < 20000; ++step) {
+      // Ordinary steps (|h| up to ~0.04 rad: both series tiers), and every tenth step in turn
+      // straight (exactly for r_D = r_E), on the spot, a tiny turn, a large turn (|h| up to
+      // ~0.8 rad: libm), backwards, and now and then standing still.
+      double dphi_D = uniform(-0.05, 0.3), dphi_E = uniform(-0.05, 0.3);
+      const int kind = step % 10;
+      if (kind == 1) dphi_E = dphi_D * robot.r_D / robot.r_E;
+      if (kind == 2) dphi_E = -dphi_D * robot.r_D / robot.r_E;
+      if (kind == 3) dphi_E = dphi_D + uniform(-1e-9, 1e-9);
+      if (kind == 4) {
+        dphi_D = uniform(-4.0, 4.0);
+        dphi_E = uniform(-4.0, 4.0);
+      }
+      if (kind == 5) {
+        dphi_D = -dphi_D;
+        dphi_E = -dphi_E;
+      }
+      if (kind == 6 && step % 100 == 6) dphi_D = dphi_E = 0.0;
+      if (step % 37 != 0) t += kMs;  // and now and then a duplicate stamp
+      // Reference: the arc's Jacobians at the heading before the step.
+      const Eigen::Vector2d d = T_VW * Eigen::Vector2d(dphi_D, dphi_E);  // [Δs Δθ]
+      const double ds = d(0), h = d(1) / 2.0, alpha = odom.heading() + h;
+      const double ca = std::cos(alpha), sa = std::sin(alpha), sc = sinc(h), dsc = dsinc(h);
+      Eigen::Matrix3d F = Eigen::Matrix3d::Identity();
+      F(0, 2) = -ds * sa * sc;
+      F(1, 2) = ds * ca * sc;
+      Eigen::Matrix<double, 3, 2> J;
+      // clang-format off
+      J << ca * sc, ds / 2.0 * (-sa * sc + ca * dsc),
+           sa * sc, ds / 2.0 * ( ca * sc + sa * dsc),
+           0.0,     1.0;
+      // clang-format on
+      const Eigen::Matrix<double, 3, 2> G = J * T_VW;
+      const Eigen::Matrix2d Q =
+          Eigen::Vector2d(k * std::abs(dphi_D), k * std::abs(dphi_E)).asDiagonal();
+      P_ref = F * P_ref * F.transpose() + G * Q * G.transpose();
+      large_turns += std::abs(h) >= Odometry::kSmallAngleThreshold;
+      straight += d(1) == 0.0 && ds != 0.0;
+
+      const OdometryStatus status = odom.update(dphi_D, dphi_E, t);
+      ASSERT_TRUE(status == OdometryStatus::kUpdated ||
+                  status == OdometryStatus::kNonIncreasingStamp);
+      const Eigen::Matrix3d P = odom.poseCovariance();
+      const Eigen::Matrix3d R = P_ref + readingCovariance(odom.heading());
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          ASSERT_LE(std::abs(P(i, j) - R(i, j)), 1e-12 * std::sqrt(R(i, i) * R(j, j)))
+              << "step " << step << ", P(" << i << ", " << j << ") = " << P(i, j) << ", reference "
+              << R(i, j);
+        }
+      }
+    }
+    EXPECT_GT(large_turns, 1000);  // both branches of the half-angle functions ran
+    if (robot.r_D == robot.r_E) {
+      EXPECT_GT(straight, 1000);
+    }
+  }
+}
+
 TEST(Odometry, TwistCovarianceFromTheWindowEnds) {
   // v = (s_now − s_old)/T with both ends quantised: Var v = (r²/4 + r²/4)·2σ_q²/T²
   // = r²·σ_q²/T², Var ω = 2σ_q²·2r²/(b²T²), Cov(v, ω) = 0 for equal radii. T = 50 ms.
