@@ -13,10 +13,12 @@ Writes one JSON file: {"machine": ..., "rates": [...], "latency": [...], "floors
 The highest rate runs once more with base_controller's socket loop under SCHED_FIFO
 (--fifo-priority, ~realtime_priority). The lower rates and that run take a third of
 --seconds. Takes about 6 minutes with the defaults.
-  - at the highest rate, the system calls per control period of base_controller and motor_sim
-    (strace -c, --syscalls seconds, in a run of its own).
+  - the system calls per control period of base_controller and motor_sim (strace -c for
+    --syscalls seconds, in a run of its own at --syscalls-rate, 100 Hz: strace slows every
+    call, and at 1 kHz the traced loop would fall behind and batch more frames per period;
+    the feedback comes at its own 200 Hz whatever the control rate).
 Usage: guest_timing.py OUT.json [--rates 100,500,1000] [--seconds 60] [--samples 10000]
-                                [--fifo-priority 50] [--syscalls 10]
+                                [--fifo-priority 50] [--syscalls 10] [--syscalls-rate 100]
 """
 import argparse
 import json
@@ -221,8 +223,10 @@ def main():
     ap.add_argument("--fifo-priority", type=int, default=50,
                     help="one more run at the highest rate with ~realtime_priority (0: none)")
     ap.add_argument("--syscalls", type=float, default=10.0,
-                    help="seconds of strace -c at the highest rate: system calls per period "
-                         "(0: none)")
+                    help="seconds of strace -c: system calls per period (0: none)")
+    ap.add_argument("--syscalls-rate", type=float, default=100.0,
+                    help="control rate of the strace run [Hz]: low enough that the traced loop "
+                         "still keeps it (strace slows every system call)")
     a = ap.parse_args()
     rates = [float(r) for r in a.rates.split(",")]
     report = {"kernel": platform.release(), "cpus": os.cpu_count(), "seconds": a.seconds,
@@ -243,8 +247,8 @@ def main():
         print("  " + json.dumps(result), flush=True)
     if a.syscalls > 0:
         print("guest_timing: system calls per period at %g Hz (strace -c, %g s)"
-              % (rates[-1], a.syscalls), flush=True)
-        report["syscalls"] = measure_syscalls(rates[-1], a.syscalls)
+              % (a.syscalls_rate, a.syscalls), flush=True)
+        report["syscalls"] = measure_syscalls(a.syscalls_rate, a.syscalls)
         print("  " + json.dumps(report["syscalls"]), flush=True)
     print("guest_timing: latency at %g Hz, %d samples" % (rates[-1], a.samples), flush=True)
     report["latency"] = measure_latency(rates[-1], a.samples, 0)

@@ -467,6 +467,16 @@ def guest_section(rep, gt, drive):
             "| --- | --- | --- | --- | --- | --- | --- | --- |")
     for row in rows:
         rep.add("| " + " | ".join(row) + " |")
+    sc = gt.get("syscalls")
+    if sc:
+        def top(name):
+            return ", ".join("%s %.2f" % kv for kv in list(sc[name]["top"].items())[:5])
+        rep.add("", "System calls per control period (`strace -c -f` for %g s of a run at %g Hz, "
+                "%d periods; the feedback comes at 200 Hz whatever the control rate): "
+                "base_controller **%.1f** (%s), motor_sim **%.1f** (%s)."
+                % (sc["seconds"], sc["control_rate"], sc["periods"],
+                   sc["base_controller"]["per_period"], top("base_controller"),
+                   sc["motor_sim"]["per_period"], top("motor_sim")))
     rep.add("", guest_caption(rep, gt), "")
     if drive:
         passed = [n for n, ok in drive.items() if ok]
