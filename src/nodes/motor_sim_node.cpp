@@ -295,6 +295,7 @@ int main(int argc, char** argv) {
   constexpr double kMaxFeedbackBacklog = 0.05;
 
   const int64_t start_mono_ns = monotonicNs();
+  LoopClock loop_clock;
   ModelClock clock(sim, cfg.inner_rate, start_mono_ns);
   int64_t next_feedback_mono_ns = start_mono_ns, next_heartbeat_mono_ns = start_mono_ns,
           next_truth_mono_ns = start_mono_ns;
@@ -327,8 +328,9 @@ int main(int argc, char** argv) {
     } else {
       nanosleep(&timeout, nullptr);
     }
-    const int64_t now_mono_ns = monotonicNs();
-    const int64_t now_real_ns = realtimeNs();
+    const LoopClock::Now now = loop_clock.now();  // one clock read for both clocks
+    const int64_t now_mono_ns = now.mono_ns;
+    const int64_t now_real_ns = now.real_ns;
     // The command frames that arrived, each at its kernel receive stamp (the time it was on
     // the bus, whenever this thread woke up), as a controller's hardware takes it.
     if (!can.status().sendable() && can.checkLink() == LinkState::up) can.recover();
