@@ -208,8 +208,20 @@ if(NOT benchmark_FOUND)
   message(WARNING "benchmarks: Google Benchmark (libbenchmark-dev) not found: bench/ not built")
 elseif(BENCH_ANCHOR_SRC AND EXISTS ${BENCH_ANCHOR_ODOMETRY})
   find_package(Boost REQUIRED)  # accumulators, header-only
-  execute_process(COMMAND git -C ${BENCH_ANCHOR_SRC} rev-parse HEAD OUTPUT_VARIABLE BENCH_ANCHOR_COMMIT
-                  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  # The anchor's own commit: only when BENCH_ANCHOR_SRC is the top of a git checkout (inside
+  # another repository, rev-parse would name that one's commit).
+  execute_process(COMMAND git -C ${BENCH_ANCHOR_SRC} rev-parse --show-toplevel HEAD
+                  OUTPUT_VARIABLE BENCH_ANCHOR_GIT OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+  string(REPLACE "\n" ";" BENCH_ANCHOR_GIT "${BENCH_ANCHOR_GIT}")
+  list(LENGTH BENCH_ANCHOR_GIT BENCH_ANCHOR_GIT_N)
+  set(BENCH_ANCHOR_COMMIT "")
+  get_filename_component(BENCH_ANCHOR_REAL ${BENCH_ANCHOR_SRC} REALPATH)
+  if(BENCH_ANCHOR_GIT_N EQUAL 2)
+    list(GET BENCH_ANCHOR_GIT 0 BENCH_ANCHOR_TOP)
+    if(BENCH_ANCHOR_TOP STREQUAL BENCH_ANCHOR_REAL)
+      list(GET BENCH_ANCHOR_GIT 1 BENCH_ANCHOR_COMMIT)
+    endif()
+  endif()
   if(NOT BENCH_ANCHOR_COMMIT)
     set(BENCH_ANCHOR_COMMIT "unknown commit")
   endif()

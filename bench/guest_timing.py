@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The running stack's timing in the vcan guest (issue #11 items 5 and 6), for scripts/bench.
+"""The running stack's timing in the vcan guest, for scripts/bench.
 
 Runs inside scripts/with-vcan (vcan0 up, the workspace built). For each control rate it
 launches bench/timing.launch (roscore, motor_sim, base_controller, odometry), waits until both

@@ -12,7 +12,7 @@ import json
 import os
 import platform
 
-TARGETS = {  # benchmark name -> target [ns] (issue #11)
+TARGETS = {  # benchmark name -> target [ns]
     "odometry/package_covariance_on": 15.0,
     "controller/limiter_and_wheel_speed_controller": 30.0,
     "frame/feedback_encode_decode": 15.0,
@@ -168,7 +168,7 @@ def core_section(rep, res):
                 "again on an idle machine." % ("%.0f %%" % (100 * max(cvs)) if cvs else "—",
                                               len(busy), len(res)), "")
     rep.table(["", "median ns (wall)", "median ns (CPU)", "CV", "repetitions",
-               "vs ddc (same run)", "target (issue #11)"], rows)
+               "vs ddc (same run)", "target"], rows)
     rep.add("Anchor: %s, `diff_drive_controller/src/odometry.cpp` and `include/diff_drive_controller/"
             "odometry.h` compiled unmodified into the same binary (`bench/core_benchmark.cpp`)."
             % (rep.anchor if rep.have_anchor else "**anchor unavailable** (no `ANCHOR_SRC`, no "
@@ -347,12 +347,12 @@ def tracking_section(rep, tr, csv_path, out_dir):
                      ["—" if r["mode"] == "feed-forward + PI" else "%.1f× / %.1f×" % tuple(ratio),
                       target])
     rep.table(["signal", "mode", "RMS error right / left [rad/s]", "max error right / left [rad/s]",
-               "RMS / feed-forward + PI", "target (issue #11)"], table)
+               "RMS / feed-forward + PI", "target"], table)
     worst = min(min(r["ratio_to_ff_pi"]) for r in rows if r["mode"] == "PI only")
     why = ("With the same gains the PI alone must build every volt from the error it is meant to "
            "remove: it lags wherever the reference moves (the whole chirp, each square edge and "
            "its ramp), while the feed-forward supplies the model's voltage at once.")
-    rep.add("Target (issue #11: feed-forward + PI ≥ %g× lower RMS than PI only, both signals, both "
+    rep.add("Target (feed-forward + PI ≥ %g× lower RMS than PI only, both signals, both "
             "wheels): **%s** (%.1f× on the worse wheel). %s"
             % (tr["target_ratio"], "met" if met else "missed by %.1f×" % (tr["target_ratio"] - worst),
                worst, why), "")
@@ -487,24 +487,30 @@ def guest_section(rep, gt, drive):
                                           "; failed: " + ", ".join(failed) if failed else ""), "")
     if held is not None:
         ok, r = held
-        rep.add("Target (issue #11: ≥ 99 %% of periods within ±10 %% of 1 ms over 60 s, whole "
+        rep.add("Target (≥ 99 %% of periods within ±10 %% of 1 ms over 60 s, whole "
                 "stack): **%s** (%.1f %%)." % ("met" if ok else "missed", 100 *
                                                r["within_10_percent"]), "")
         if not ok:
-            rep.add("Why: the guest has one CPU, and user-mode-linux runs every guest process as "
-                    "a host process under ptrace: each system call and each switch between "
-                    "guest processes is a round trip through the host (about 50 times a native "
-                    "one). At 1 kHz base_controller makes about 8 system calls per period "
-                    "(ppoll, recvmsg until EAGAIN, two frame writes, clock reads); motor_sim "
-                    "wakes for each of the 2000 command frames per second; roscpp's poll thread "
-                    "and the other nodes take their turns. The loop itself keeps its schedule "
-                    "when it runs (period p50 %.3f ms) but the guest stalls it for tens of ms at "
-                    "a time, and the schedule then restarts rather than burst (counted as "
-                    "overruns in /diagnostics). SCHED_FIFO for the socket loop "
-                    "(`~realtime_priority`) raises the share on time, but on one CPU it starves "
-                    "roscpp's threads: wheel_states and /odom then lag by hundreds of ms. On a "
-                    "robot, with a native kernel and more than one core, the same loop has the "
-                    "costs of the core table above (well under 1 µs of math per period)." % r["p50"], "")
+            sc = gt.get("syscalls") or {}
+            calls = ("base_controller makes %.0f system calls per control period and motor_sim "
+                     "%.0f (measured above)" % (sc["base_controller"]["per_period"],
+                                                sc["motor_sim"]["per_period"])
+                     if sc else "every period costs tens of system calls")
+            rep.add("Why: the guest has one CPU for roscore, motor_sim, base_controller, odometry "
+                    "and roscpp's threads, and every system call costs about 20 times a native one "
+                    "(doc/with-vcan.md, the kernel table: 53 µs for a read and a write with seccomp, "
+                    "65 µs under ptrace, 3 µs on the host). At 1 kHz %s; the loop keeps its "
+                    "schedule when it runs (period p50 %.3f ms), but the guest's scheduler and "
+                    "timer wake it late by more than the ±0.1 ms window in most periods and stall "
+                    "it for milliseconds at a time, and the schedule then restarts rather than "
+                    "burst (counted as overruns in /diagnostics). Both command frames go out in one "
+                    "sendmmsg and the loop reads one clock per wake: that cut base_controller's "
+                    "system calls per period by a quarter, not the stalls. SCHED_FIFO for the "
+                    "socket loop (`~realtime_priority`) raises the share on time, but on one CPU "
+                    "it starves roscpp's threads: wheel_states and /odom then lag by hundreds of "
+                    "ms. On a robot, with a native kernel and more than one core, the same loop "
+                    "has the costs of the core table above (well under 1 µs of math per period)."
+                    % (calls, r["p50"]), "")
 
 
 def latency_section(rep, gt):
@@ -546,7 +552,7 @@ def latency_section(rep, gt):
             if r:
                 verdicts.append("%s p99 %.2f ms: **%s**" % (label, r["p99"],
                                                             "met" if r["p99"] <= bound else "missed"))
-        rep.add("Target (issue #11: each ≤ 2 × the sum of the floors at p99 = %.2f ms): %s. "
+        rep.add("Target (each ≤ 2 × the sum of the floors at p99 = %.2f ms): %s. "
                 "The cmd_vel path is one roscpp hand-off, up to one period of waiting and one "
                 "frame write; the /odom path is two hand-offs, so its fair bound is one more "
                 "roscpp floor." % (bound, "; ".join(verdicts)), "")
