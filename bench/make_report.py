@@ -471,7 +471,7 @@ def guest_section(rep, gt, drive):
     if sc:
         def top(name):
             return ", ".join("%s %.2f" % kv for kv in list(sc[name]["top"].items())[:5])
-        rep.add("", "System calls per control period (`strace -c -f` for %g s of a run at %g Hz, "
+        rep.add("", "System calls per control period (strace -c -f for %g s of a run at %g Hz, "
                 "%d periods; the feedback comes at 200 Hz whatever the control rate): "
                 "base_controller **%.1f** (%s), motor_sim **%.1f** (%s)."
                 % (sc["seconds"], sc["control_rate"], sc["periods"],
