@@ -287,6 +287,7 @@ def test_nothing_boots_is_one_error_line_and_the_log_path(tmp_path):
     result = run({"WITH_VCAN_STOCK_UML": stock, "WITH_VCAN_FALLBACK_DIR": str(fallback_dir),
                   "WITH_VCAN_CACHE_DIR": str(tmp_path / "cache")},
                  "--", "bash", "-c", "echo ran")
+    print(result.stderr)  # shown when an assertion below fails
     assert result.returncode == 125
     assert "ran" not in result.stdout
     lines = result.stderr.splitlines()

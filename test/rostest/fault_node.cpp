@@ -507,6 +507,21 @@ TEST_F(FaultTest, SilentTransmitterWithAPausedCounterNeverSpinsOut) {
   EXPECT_GT(after, 10u);
   EXPECT_LT(v_after, 0.01);
   EXPECT_LT(w_after, 0.05);
+  if (v_after >= 0.01 || w_after >= 0.05) {  // what the loop did, for the failure's reader
+    for (const diff_drive_can::ControllerState& c : state_.recorded()) {
+      std::fprintf(stderr,
+                   "fault_node: %.3f enable %d brake %d/%d ref %.2f/%.2f meas %.2f/%.2f "
+                   "E %.2f/%.2f\n",
+                   (c.header.stamp - stopped).toSec(), c.enable, c.right_brake, c.left_brake,
+                   c.right_speed_ref, c.left_speed_ref, c.right_speed, c.left_speed,
+                   c.right_voltage, c.left_voltage);
+    }
+    for (const nav_msgs::Odometry& m : truth_.recorded()) {
+      std::fprintf(stderr, "fault_node: truth %.3f v %.3f w %.3f\n",
+                   (m.header.stamp - stopped).toSec(), m.twist.twist.linear.x,
+                   m.twist.twist.angular.z);
+    }
+  }
 }
 
 // Row 2: vcan0 down for 2 s, then up, dropped the 52 mm rolled during the outage (5 cm).

@@ -226,13 +226,13 @@ TEST_F(IdentifyOnlineTest, AModelFiftyPercentOffWarnsNamingTheParameters) {
   diagnostic_msgs::DiagnosticStatus s;
   ASSERT_TRUE(diagnostics_.latest(kStatus, s));
   EXPECT_EQ(s.level, kWarn) << s.message;
-  // B11, B22 always (the stamps' jitter biases the damping little); M11, M22 unless the timing
-  // gate reports them as not judged, and then never named as drifted.
+  // Each of the four named as drifted unless the timing gate reports it as not judged, and
+  // then never named as drifted (the damping's predicted bias is small, so B11 and B22 are
+  // judged unless the guest's timing is very poor: measured 0.3-0.8 % alone, up to 98 % for
+  // the inertia on a guest beside another); the WARN above needs at least one judged.
   const std::string drifted = text(s, "drifted"), not_judged = text(s, "not judged");
-  for (const char* name : {"B11", "B22"}) {
-    EXPECT_TRUE(named(drifted, name)) << name << " not drifted: " << s.message;
-  }
-  for (const char* name : {"M11", "M22"}) {
+  EXPECT_FALSE(drifted.empty()) << s.message;
+  for (const char* name : {"M11", "M22", "B11", "B22"}) {
     EXPECT_NE(named(drifted, name), named(not_judged, name))
         << name << ": drifted '" << drifted << "', not judged '" << not_judged
         << "': " << s.message;
