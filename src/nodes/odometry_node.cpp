@@ -1,4 +1,5 @@
-// odometry: wheel_states → Odometry (exact arc of q' = ᑫT_V·V over each encoder sample) →
+// odometry: wheel_states → Odometry (exact arc of q' = ᑫT_V·V over each encoder sample; the
+// twist V = ᵛT_W·W from each wheel's WheelSpeedEstimator, on its controller's counter clock) →
 // nav_msgs/Odometry on `odom`, tf odom→base_footprint (the URDF's root; switchable) and
 // sensor_msgs/JointState of the two wheel joints (and a trail of poses on `odom_path` for rviz).
 // Everything is stamped with the encoder sample's kernel receive time, never this node's clock; a
@@ -19,11 +20,14 @@
 #include <cmath>
 #include <sstream>
 
+#include "diff_drive_can/diff_drive_kinematics.h"
 #include "diff_drive_can/drive_geometry_config.h"
+#include "diff_drive_can/motor_driver.h"
 #include "diff_drive_can/node_config.h"
 #include "diff_drive_can/odometry.h"
 #include "diff_drive_can/parameter_check.h"
 #include "diff_drive_can/wheel_angle_feed.h"
+#include "diff_drive_can/wheel_speed_estimator.h"
 #include "diff_drive_can/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
@@ -158,11 +162,24 @@ int main(int argc, char** argv) {
   // are checked here, once.
   ok = reportInvalid(params.validate(keyPrefix(pnh))) && ok;
   if (!ok) return 1;
-  ROS_INFO("odometry: twist over a %.3f s window, i.e. delayed by about %.3f s",
-           params.velocity_window, params.velocity_window / 2);
+  ROS_INFO(
+      "odometry: twist over a %.3f s window of each wheel's samples on its controller's "
+      "counter clock, i.e. delayed by about %.3f s",
+      params.velocity_window, params.velocity_window / 2);
 
   Odometry odometry(params);
   WheelAngleFeed feed;
+  // The twist: V = ᵛT_W·W with each wheel's W timed by its controller's counter clock
+  // (WheelSpeedEstimator, as the control loop measures it), not by the frames' receive stamps:
+  // a window's Δφ/Δt_receive reads high under irregular delivery (E[1/Δt] > 1/E[Δt], and a
+  // burst's equal stamps make it a ratio of noise). Over the same window; the pose is
+  // unaffected (it integrates angles, not times).
+  WheelSpeedEstimatorParameters speed_params;
+  speed_params.window = params.velocity_window;
+  speed_params.gap = readParam(nh, "can/feedback_timeout", MotorDriverConfig().feedback_timeout);
+  std::array<WheelSpeedEstimator, 2> wheel_speed{WheelSpeedEstimator(speed_params),
+                                                 WheelSpeedEstimator(speed_params)};
+  std::array<int64_t, 2> last_sample_ns{{-1, -1}};  // a message repeats the other wheel's sample
   bool reset_requested = false;
   ros::Time last_tf_stamp;
 
@@ -199,6 +216,19 @@ int main(int argc, char** argv) {
         }
         nav_msgs::Odometry odom =
             toOdometryMsg(odometry, m->header.stamp, odom_frame, base_frame, pose_cov, twist_cov);
+        const WheelState* wheels[2] = {&m->right, &m->left};
+        for (int i = 0; i < 2; ++i) {
+          const int64_t t = static_cast<int64_t>(wheels[i]->stamp.toNSec());
+          if (t == last_sample_ns[i]) continue;
+          last_sample_ns[i] = t;
+          wheel_speed[i].add(wheels[i]->position, wheels[i]->counter, t, wheels[i]->baseline);
+        }
+        if (st == OdometryStatus::kUpdated && wheel_speed[0].valid() && wheel_speed[1].valid()) {
+          const Eigen::Vector2d V = bodyFromWheel(
+              drive.geometry, Eigen::Vector2d(wheel_speed[0].speed(), wheel_speed[1].speed()));
+          odom.twist.twist.linear.x = V(0);
+          odom.twist.twist.angular.z = V(1);
+        }
         if (st == OdometryStatus::kHeld) {
           // A wheel is missing: the pose is held, the twist is not known. The pose is the one
           // at the last integrated sample, so it keeps that sample's stamp: a held pose with a

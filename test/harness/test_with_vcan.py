@@ -39,6 +39,7 @@ UML_61_PANIC = textwrap.dedent("""\
     echo "CPU: 0 PID: 1 Comm: init Not tainted {version}" >&3
     echo "Call Trace:" >&3
     echo " dump_stack_lvl+0x4c/0x5c" >&3
+    sleep 0.3  # the real one boots for a while before it panics
     exit 0
 """)
 
@@ -59,6 +60,7 @@ SECCOMP_PANIC = textwrap.dedent("""\
     if [[ " $* " == *" seccomp=on "* ]]; then
       echo booted >>"$0.boots"
       echo "Kernel panic - not syncing: SECCOMP userspace requested but not functional!" >&3
+      sleep 0.3
       exit 0
     fi
     exec {real} "$@"
