@@ -702,6 +702,7 @@ CHECKS = [
     (r"^roslaunch diff_drive_can demo\.launch\b", "run_demo"),
     (r"^scripts/drive_path\.py$", "run_demo"),
     (r"^(bash )?scripts/run_tests\b", "run_tests"),
+    (r"^bash \.ci/run$", "run_tests"),  # CI's entry point: check_run_tests reads it
     (r"^scripts/setup\b", "setup"),
     (r"^scripts/test_suite\b", "test_suite"),
     (r"^scripts/with-vcan -- roslaunch", "with_vcan"),
