@@ -509,8 +509,8 @@ void raiseLoopPriority(int priority) {
 
 /// Sleeps until a frame is readable on fd (−1: none) or deadline_mono_ns has passed, to the
 /// nanosecond: ppoll takes a timespec, where poll's millisecond timeout, rounded up, quantised
-/// every wait at 1 kHz to the period itself.
-/// Waits from now_mono_ns (the caller's latest clock read) for a frame or the deadline.
+/// every wait at 1 kHz to the period itself. The wait counts from now_mono_ns, the caller's
+/// latest clock read (no clock read of its own).
 void waitForFrameOrDeadline(int fd, int64_t now_mono_ns, int64_t deadline_mono_ns) {
   const int64_t wait_ns = std::max<int64_t>(0, deadline_mono_ns - now_mono_ns);
   const timespec ts{wait_ns / 1000000000, wait_ns % 1000000000};

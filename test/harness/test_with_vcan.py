@@ -280,7 +280,7 @@ def test_nothing_boots_is_one_error_line_and_the_log_path(tmp_path):
     (fallback_dir / "fallback.env").write_text(textwrap.dedent("""\
         FALLBACK_PACKAGE_VERSION=9.9um1
         FALLBACK_KERNEL_VERSION=9.9.1
-        FALLBACK_ORIGIN="http://mirror.invalid/debian sid"
+        FALLBACK_ORIGIN="file:///nonexistent/debian sid"
         FALLBACK_DATE=2026-12-15
         FALLBACK_DOWNLOAD_MB=38
         FALLBACK_UML=%s
