@@ -148,8 +148,9 @@ def strace_counts(path):
 
 def measure_syscalls(rate, seconds):
     """System calls per control period of base_controller (all its threads) and of motor_sim,
-    counted by `strace -c -f` attached for `seconds` while the stack runs at `rate` (strace
-    slows what it traces: the counts per period hold, the timing of this run does not)."""
+    counted by `strace -c -f` attached for `seconds` while the stack runs at `rate`. strace
+    slows what it traces: the traced loop runs fewer periods than `rate` asks and handles more
+    feedback frames in each, so compare counts only between runs traced the same way."""
     stack = Stack(control_rate=rate)
     try:
         result = {"control_rate": rate, "seconds": seconds}
