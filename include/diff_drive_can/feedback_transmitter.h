@@ -48,7 +48,12 @@ class FeedbackTransmitter {
   bool nextSendTime(int64_t& send_ns) const;
   /// The oldest frame due at now_ns [ns]: true and its content. Frames due inside a silence
   /// are dropped here, unsent.
-  bool take(int64_t now_ns, protocol::EncoderFeedback& frame);
+  /// dropped_before: the samples its controller dropped just before this one (drop()).
+  bool take(int64_t now_ns, protocol::EncoderFeedback& frame, int64_t* dropped_before = nullptr);
+  /// The controller dropped this many samples before its next one (its transmit queue
+  /// overflowed while its simulator was descheduled): the frame after them says so in take(),
+  /// in order behind the frames queued before, so the counter can count them as lost.
+  void drop(int64_t samples);
 
   /// The transmitter cannot send in [from_ns, until_ns).
   void silence(int64_t from_ns, int64_t until_ns);
@@ -63,7 +68,8 @@ class FeedbackTransmitter {
   struct Queued {
     protocol::EncoderFeedback content;
     int64_t send_ns;
-    bool held;  ///< part of a burst not yet complete
+    bool held;               ///< part of a burst not yet complete
+    int64_t dropped_before;  ///< samples dropped just before this one (drop())
   };
   Queued& at(std::size_t i) { return queue_[(begin_ + i) % kCapacity]; }
   const Queued& at(std::size_t i) const { return queue_[(begin_ + i) % kCapacity]; }
@@ -76,6 +82,7 @@ class FeedbackTransmitter {
   int held_ = 0;              ///< frames of the burst being filled
   int64_t last_send_ns_ = 0;  ///< the latest send time given (the FIFO order)
   int64_t silent_from_ns_ = 0, silent_until_ns_ = 0;
+  int64_t dropped_before_next_ = 0;
   uint64_t dropped_silent_ = 0, overflows_ = 0;
 };
 

@@ -25,6 +25,13 @@ struct BridgeCommand {
   double voltage = 0.0;  ///< E [V] when mode is drive, 0 otherwise
 };
 
+/// The controllers' sampling schedule after their simulator stalled until now_ns [ns]: the
+/// samples due more than max_backlog_ns before now are dropped, the rest are still taken at
+/// their times (a burst). next_ns advances by whole periods, so the controller's sample clock
+/// keeps its phase. Returns how many samples were dropped (0 without a stall).
+int64_t dropStaleSamples(int64_t now_ns, int64_t period_ns, int64_t max_backlog_ns,
+                         int64_t& next_ns);
+
 class SimulatedMotorController {
  public:
   /// node_id 1..127; watchdog_timeout [s] > 0 (checked at start-up).
@@ -47,6 +54,10 @@ class SimulatedMotorController {
   uint8_t feedbackCounter() const { return feedback_counter_; }
   /// The feedback frame went out: the rolling counter advances (never for an unsent frame).
   void feedbackSent() { ++feedback_counter_; }
+  /// Samples the controller took but could not send (its transmit queue overflowed while the
+  /// simulator was descheduled): the counter advances by them, so the base sees lost frames
+  /// (a counted gap), not a controller whose clock paused.
+  void feedbackDropped(int64_t frames) { feedback_counter_ += static_cast<uint8_t>(frames & 0xFF); }
 
   /// The next heartbeat with the errors latched since the previous one, which it clears. The
   /// first one after construction (power-up) is in state `boot`, as a real controller's: it

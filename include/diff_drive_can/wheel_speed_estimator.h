@@ -79,7 +79,8 @@ class WheelSpeedEstimator {
 
   bool valid() const { return valid_; }    ///< speed() and lag() hold a measurement
   double speed() const { return speed_; }  ///< [rad/s], 0 unless valid()
-  double lag() const { return lag_; }      ///< [s] speed() lags the newest sample by this
+  /// [s] speed() is the speed this long before the newest frame's receive stamp
+  double lag() const { return lag_; }
   bool periodKnown() const { return period_ > 0.0; }
   double period() const { return period_; }        ///< T̂ [s], 0 until known
   uint64_t restarts() const { return restarts_; }  ///< first sample, baselines, gaps
@@ -95,7 +96,8 @@ class WheelSpeedEstimator {
   const Sample& at(std::size_t i) const { return ring_[(begin_ + i) % kCapacity]; }
   /// A new segment from this sample: no speed until the window holds min_samples.
   void restart(double phi, uint8_t counter, int64_t stamp_ns);
-  /// T̂ from samples [0, count): LS slope of the stamps on n; false when n does not spread.
+  /// T̂ from samples [0, count): the lower envelope of the stamps over n (least-squares slope,
+  /// then the line through the least-delayed sample of each half); false when n does not spread.
   bool fitPeriod(std::size_t count, double& period) const;
   /// Index of the last on-time sample; re-indexes a confirmed pause first.
   std::size_t lastOnTime();
@@ -106,6 +108,9 @@ class WheelSpeedEstimator {
   std::size_t begin_ = 0, size_ = 0;
   uint8_t last_counter_ = 0;
   double period_ = 0.0;
+  double floor_ =
+      0.0;  ///< [s] the on-time offset a relative to the ring's first sample (lastOnTime)
+  std::size_t period_samples_ = 0;  ///< samples T̂ was fitted from (a refit needs as many)
   bool valid_ = false;
   double speed_ = 0.0, lag_ = 0.0;
   uint64_t restarts_ = 0, pauses_ = 0;

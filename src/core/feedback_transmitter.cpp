@@ -42,7 +42,8 @@ void FeedbackTransmitter::sample(const protocol::EncoderFeedback& content, int64
   }
   const int64_t send_ns = std::max(sample_ns + delay_ns, last_send_ns_);
   last_send_ns_ = send_ns;
-  at(size_) = Queued{content, send_ns, irregularity_.burst_frames > 1};
+  at(size_) = Queued{content, send_ns, irregularity_.burst_frames > 1, dropped_before_next_};
+  dropped_before_next_ = 0;
   ++size_;
   if (irregularity_.burst_frames > 1 && ++held_ >= irregularity_.burst_frames) {
     for (std::size_t i = size_ - held_; i < size_; ++i) {
@@ -59,7 +60,12 @@ bool FeedbackTransmitter::nextSendTime(int64_t& send_ns) const {
   return true;
 }
 
-bool FeedbackTransmitter::take(int64_t now_ns, protocol::EncoderFeedback& frame) {
+void FeedbackTransmitter::drop(int64_t samples) {
+  if (samples > 0) dropped_before_next_ += samples;
+}
+
+bool FeedbackTransmitter::take(int64_t now_ns, protocol::EncoderFeedback& frame,
+                               int64_t* dropped_before) {
   while (size_ > 0 && !at(0).held && at(0).send_ns <= now_ns) {
     const Queued q = at(0);
     begin_ = (begin_ + 1) % kCapacity;
@@ -69,6 +75,7 @@ bool FeedbackTransmitter::take(int64_t now_ns, protocol::EncoderFeedback& frame)
       continue;
     }
     frame = q.content;
+    if (dropped_before != nullptr) *dropped_before = q.dropped_before;
     return true;
   }
   return false;

@@ -4,6 +4,15 @@
 
 namespace diff_drive_can {
 
+int64_t dropStaleSamples(int64_t now_ns, int64_t period_ns, int64_t max_backlog_ns,
+                         int64_t& next_ns) {
+  if (period_ns <= 0 || now_ns - next_ns <= max_backlog_ns) return 0;
+  // The first sample kept is the first one due within max_backlog_ns of now.
+  const int64_t dropped = (now_ns - max_backlog_ns - next_ns + period_ns - 1) / period_ns;
+  next_ns += dropped * period_ns;
+  return dropped;
+}
+
 SimulatedMotorController::SimulatedMotorController(uint8_t node_id, double watchdog_timeout)
     : node_id_(node_id), watchdog_ns_(static_cast<int64_t>(1e9 * watchdog_timeout)) {}
 

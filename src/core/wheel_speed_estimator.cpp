@@ -36,24 +36,45 @@ void WheelSpeedEstimator::restart(double phi, uint8_t counter, int64_t stamp_ns)
 }
 
 bool WheelSpeedEstimator::fitPeriod(std::size_t count, double& period) const {
-  // Centred sums relative to the first sample: n and t stay small, no cancellation.
+  if (count < 4) return false;
+  // Relative to the first sample: n and t stay small, no cancellation.
   const Sample& first = at(0);
+  auto n_of = [&](std::size_t i) { return static_cast<double>(at(i).n - first.n); };
+  auto t_of = [&](std::size_t i) {
+    return kNanosecond * static_cast<double>(at(i).stamp_ns - first.stamp_ns);
+  };
+  // T₀: least-squares slope of t_r on n. Delays d ≥ 0 bias it where they are not spread evenly
+  // over n: a burst delivered at one instant after a stall holds samples late by up to the
+  // stall, all at one end (10 late samples of 128 tilt it by 1.3 %).
   double sn = 0, st = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    sn += static_cast<double>(at(i).n - first.n);
-    st += kNanosecond * static_cast<double>(at(i).stamp_ns - first.stamp_ns);
+    sn += n_of(i);
+    st += t_of(i);
   }
   const double n_mean = sn / count, t_mean = st / count;
   double snn = 0, snt = 0;
   for (std::size_t i = 0; i < count; ++i) {
-    const double dn = static_cast<double>(at(i).n - first.n) - n_mean;
-    const double dt = kNanosecond * static_cast<double>(at(i).stamp_ns - first.stamp_ns) - t_mean;
-    snn += dn * dn;
-    snt += dn * dt;
+    snn += (n_of(i) - n_mean) * (n_of(i) - n_mean);
+    snt += (n_of(i) - n_mean) * (t_of(i) - t_mean);
   }
   if (!(snn > 0.0) || !(snt > 0.0)) return false;
-  period = snt / snn;
-  return true;
+  const double T0 = snt / snn;
+  // T̂: the slope of the lower envelope, t_r = a + T·n for the frames with the least delay.
+  // The least offset o = t_r − T₀·n in each half of the samples is a frame sent almost at once
+  // (d ≈ 0 whatever the other frames' delays); the line through the two is free of d's
+  // distribution: for exponential delays of mean d̄ the two minima are within ~2·d̄/(count/2) of
+  // a, so σ_T ≈ d̄/count²·8 (0.02 % of 5 ms for a 2 ms mean over 128 samples).
+  const std::size_t half = count / 2;
+  std::size_t i1 = 0, i2 = half;
+  for (std::size_t i = 0; i < count; ++i) {
+    const double o = t_of(i) - T0 * n_of(i);
+    std::size_t& best = i < half ? i1 : i2;
+    if (o < t_of(best) - T0 * n_of(best)) best = i;
+  }
+  const double dn = n_of(i2) - n_of(i1);
+  period = T0;
+  if (dn > 0.0) period += ((t_of(i2) - T0 * n_of(i2)) - (t_of(i1) - T0 * n_of(i1))) / dn;
+  return period > 0.0;
 }
 
 std::size_t WheelSpeedEstimator::lastOnTime() {
@@ -66,6 +87,7 @@ std::size_t WheelSpeedEstimator::lastOnTime() {
   for (int pass = 0; pass < 2; ++pass) {
     double floor = offset(0);
     for (std::size_t i = 1; i < size_; ++i) floor = std::min(floor, offset(i));
+    floor_ = floor;
     // On time: within max(T̂/2, kLateFactor × the mean delay above the floor of the samples
     // before the newest kPauseConfirm) of the floor.
     double excess = 0.0;
@@ -116,9 +138,28 @@ void WheelSpeedEstimator::updateSpeed(std::size_t last) {
     snp += dn * (at(i).phi - at(last).phi - p_mean);
   }
   if (!(snn > 0.0)) return;
+  // Sample times on the controller's clock, relative to the first sample: t_s = floor + T̂·n
+  // (the on-time offset a is the floor). A speed is as old as its samples were when the
+  // newest frame arrived: when the last one it uses was sampled more than `gap` before that,
+  // it is as old as feedback the base calls lost: no speed. (No restart: a pause can still be
+  // confirmed and re-indexed.) Pending samples are timed by their stamps here, not by their
+  // counters, which a paused counter undercounts.
+  const Sample& origin = at(0);
+  const double newest_rx_s =
+      kNanosecond * static_cast<double>(at(size_ - 1).stamp_ns - origin.stamp_ns);
+  const double n_end_rel = static_cast<double>(n_end - origin.n);
+  // A segment received at one instant (a burst after a restart) cannot say when its samples
+  // were taken: each looks on time against the others, the floor is unknown. No speed until
+  // a frame arrives on its own, at least T̂/2 after the segment's first.
+  if (kNanosecond * static_cast<double>(at(last).stamp_ns - origin.stamp_ns) < 0.5 * period_) {
+    return;
+  }
+  if (newest_rx_s - (floor_ + period_ * n_end_rel) > params_.gap) return;
   speed_ = snp / snn / period_;
-  // n̄ = n_end + n_mean; the newest sample (pending ones included) is at_(size_ − 1).n.
-  lag_ = period_ * (static_cast<double>(at(size_ - 1).n - n_end) - n_mean);
+  // The slope is the speed at the window's mean sample n̄ = n_end + n_mean, sampled at
+  // floor + T̂·n̄: the lag is from there to the newest receipt (half the window, plus the delay
+  // a burst or a late frame adds).
+  lag_ = newest_rx_s - (floor_ + period_ * (n_end_rel + n_mean));
   valid_ = std::isfinite(speed_);
   if (!valid_) speed_ = 0.0;
 }
@@ -146,10 +187,15 @@ void WheelSpeedEstimator::add(double phi, uint8_t counter, int64_t stamp_ns, boo
       period_ = 0.0;
       return;
     }
+    period_samples_ = size_;
   }
   // A frame received earlier than its counter allows (o below the floor by more than T̂/2:
-  // the counter ran ahead, e.g. more than 255 frames lost) cannot continue the clock.
+  // the counter ran ahead, e.g. more than 255 frames lost) cannot continue the clock. Only a
+  // floor from kClockSamples samples is the on-time offset: just after a restart the first
+  // samples may all be late (a burst delivered at one instant: its k-th frame is k·T̂ "early"
+  // against the first), so there only a frame more than `gap` early is impossible.
   if (size_ > 1) {
+    const double margin = size_ > kClockSamples ? 0.5 * period_ : params_.gap;
     const Sample& first = at(0);
     double floor = 0.0;
     for (std::size_t i = 1; i + 1 < size_; ++i) {
@@ -158,14 +204,19 @@ void WheelSpeedEstimator::add(double phi, uint8_t counter, int64_t stamp_ns, boo
     }
     const double o = kNanosecond * static_cast<double>(stamp_ns - first.stamp_ns) -
                      period_ * static_cast<double>(next.n - first.n);
-    if (o < floor - 0.5 * period_) {
+    if (o < floor - margin) {
       restart(phi, counter, stamp_ns);
       return;
     }
   }
   const std::size_t last = lastOnTime();
+  // T̂ from at least as many samples as the current one: the controller's period does not
+  // change, so a restart keeps it until the new segment holds as many.
   double period = 0.0;
-  if (last + 1 >= kClockSamples && fitPeriod(last + 1, period)) period_ = period;
+  if (last + 1 >= std::max(kClockSamples, period_samples_) && fitPeriod(last + 1, period)) {
+    period_ = period;
+    period_samples_ = last + 1;
+  }
   updateSpeed(last);
 }
 

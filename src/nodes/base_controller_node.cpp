@@ -468,13 +468,20 @@ ControllerState toControllerStateMsg(const BaseControlOutput& out, int64_t stamp
   return cs;
 }
 
-void logEvents(const BaseControlOutput& out, const MotorDriver& driver, int64_t now_real_ns,
+void logEvents(const BaseControlOutput& out, const MotorDriver& driver,
+               const MeasuredWheelSpeeds& measured, int64_t now_real_ns,
                const BaseControlLoopParameters& params) {
   if (out.events.came_online) ROS_INFO("base_controller: both motor controllers online");
   if (out.events.went_offline) {
+    // A wheel without a speed (after a gap, or feedback too late to time) counts as offline.
+    const std::array<bool, 2> timed = measured.valid();
     ROS_ERROR("base_controller: motor controller offline (right %s, left %s%s): %s to both",
-              driver.right().online(now_real_ns) ? "online" : "OFFLINE",
-              driver.left().online(now_real_ns) ? "online" : "OFFLINE",
+              !driver.right().online(now_real_ns) ? "OFFLINE"
+              : timed[0]                          ? "online"
+                                                  : "online, no speed yet",
+              !driver.left().online(now_real_ns) ? "OFFLINE"
+              : timed[1]                         ? "online"
+                                                 : "online, no speed yet",
               driver.busConflict(now_real_ns) ? ", bus conflict" : "",
               reactionText(params.on_controller_loss));
   }
@@ -608,7 +615,7 @@ int main(int argc, char** argv) {
     rates.tickFeedback(driver);
 
     out = loop.step(loopInput(cmd, driver, feedback.measured, now_mono_ns, now_real_ns, dt));
-    logEvents(out, driver, now_real_ns, loop.parameters());
+    logEvents(out, driver, feedback.measured, now_real_ns, loop.parameters());
 
     const CommandSendResult sent =
         driver.sendCommands(out.E(0), out.E(1), out.enable, out.brake, now_real_ns);

@@ -173,8 +173,10 @@ void sendDueFeedback(SocketCan& can, std::array<SimulatedMotorController, 2>& ct
     bool took = false;
     for (int i = 0; i < 2; ++i) {
       protocol::EncoderFeedback fb;
-      if (!tx[i].take(now_mono_ns, fb)) continue;
+      int64_t dropped_before = 0;
+      if (!tx[i].take(now_mono_ns, fb, &dropped_before)) continue;
       took = true;
+      ctl[i].feedbackDropped(dropped_before);  // lost before this frame: a counted gap
       fb.counter = ctl[i].feedbackCounter();
       if (protocol::encodeFeedback(ctl[i].nodeId(), fb, frames[n]) == protocol::CodecStatus::ok) {
         owner[n++] = i;
@@ -288,10 +290,11 @@ int main(int argc, char** argv) {
   const int64_t heartbeat_ns = static_cast<int64_t>(1e9 / cfg.heartbeat_rate);
   const int64_t truth_ns = static_cast<int64_t>(1e9 / cfg.ground_truth_rate);
   // [s] how far the controllers' sampling catches up after a stall of this process (the samples
-  // owed are taken at their times and leave in a burst). A longer stall restarts the schedule,
-  // which the counter shows as a pause (identify re-indexes it, bus_record.h). Kept short: the
-  // base stamps feedback on receipt, and a burst of stale samples would put that much lateness
-  // on /odom's stamps.
+  // owed are taken at their times and leave in a burst). Older samples are dropped, as a
+  // controller whose transmit queue overflowed drops them, and its counter advances by them
+  // (a counted gap: the sample clock keeps its phase, dropStaleSamples). Kept short: the base
+  // stamps feedback on receipt, and a burst of stale samples would put that much lateness on
+  // /odom's stamps.
   constexpr double kMaxFeedbackBacklog = 0.05;
 
   const int64_t start_mono_ns = monotonicNs();
@@ -348,11 +351,12 @@ int main(int argc, char** argv) {
       arrivals[n_arrivals++] = Arrival{frame, earliest_mono_ns};
     }
     // The controllers sample on their own clock, every feedback period; after a stall longer
-    // than kMaxFeedbackBacklog the schedule restarts from now. Commands and samples in
+    // than kMaxFeedbackBacklog the older samples are dropped (counted). Commands and samples in
     // time order, the model advanced to each with the bridge state that held until then.
-    if (now_mono_ns - next_feedback_mono_ns > static_cast<int64_t>(1e9 * kMaxFeedbackBacklog)) {
-      next_feedback_mono_ns = now_mono_ns;
-    }
+    const int64_t dropped =
+        dropStaleSamples(now_mono_ns, feedback_ns, static_cast<int64_t>(1e9 * kMaxFeedbackBacklog),
+                         next_feedback_mono_ns);
+    for (FeedbackTransmitter& t : tx) t.drop(dropped);
     int a = 0;
     for (;;) {
       const bool command = a < n_arrivals;

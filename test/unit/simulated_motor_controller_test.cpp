@@ -5,6 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <utility>
+#include <vector>
+
+#include "diff_drive_can/feedback_transmitter.h"
+
 using namespace diff_drive_can;
 
 namespace {
@@ -140,4 +145,45 @@ TEST(SimulatedMotorController, CountsLostCommandsAndIgnoresOtherFrames) {
   ASSERT_TRUE(c.receive(commandFrame(-1.0, true, false, 3), kT0));
   EXPECT_EQ(c.lostCommands(), 2u + 254u);  // counterGap(3, 4) = (3 − 4 − 1) mod 256 = 254
   EXPECT_DOUBLE_EQ(c.update(kT0, false).voltage, -1.0);  // the newest command wins
+}
+
+TEST(SimulatedMotorController, AStallDropsTheSamplesOlderThanTheBacklogAndKeepsThePhase) {
+  // 5 ms period, 50 ms backlog. No stall: nothing dropped. A stall from 1.000 s (next sample
+  // due then) to 1.2003 s: samples due at 1.000 .. 1.150 s (31) are older than the backlog and
+  // dropped; 1.155 s is the first one kept, still on the 5 ms grid.
+  int64_t next = 1000000000LL;
+  EXPECT_EQ(dropStaleSamples(1040000000LL, 5000000LL, 50000000LL, next), 0);
+  EXPECT_EQ(next, 1000000000LL);
+  EXPECT_EQ(dropStaleSamples(1200300000LL, 5000000LL, 50000000LL, next), 31);
+  EXPECT_EQ(next, 1155000000LL);
+  EXPECT_LE(1200300000LL - next, 50000000LL);
+  EXPECT_GT(1200300000LL - (next - 5000000LL), 50000000LL);
+}
+
+TEST(FeedbackTransmitter, DroppedSamplesAreReportedWithTheFrameAfterThemInOrder) {
+  // Two frames queued (a 10 ms send delay), then 3 samples dropped, then one more: the counter
+  // must count the 3 after the queued two, not before them.
+  SendIrregularity send;
+  FeedbackTransmitter tx(send);
+  protocol::EncoderFeedback f;
+  f.ticks = 1;
+  tx.sample(f, 0);
+  f.ticks = 2;
+  tx.sample(f, 5000000LL);
+  tx.drop(3);
+  f.ticks = 6;
+  tx.sample(f, 25000000LL);
+  SimulatedMotorController c(kNode, kWatchdog);
+  std::vector<std::pair<int32_t, int>> sent;  // (ticks, counter)
+  protocol::EncoderFeedback out;
+  int64_t dropped = -1;
+  while (tx.take(30000000LL, out, &dropped)) {
+    c.feedbackDropped(dropped);
+    sent.emplace_back(out.ticks, c.feedbackCounter());
+    c.feedbackSent();
+  }
+  ASSERT_EQ(sent.size(), 3u);
+  EXPECT_EQ(sent[0], std::make_pair(1, 0));
+  EXPECT_EQ(sent[1], std::make_pair(2, 1));
+  EXPECT_EQ(sent[2], std::make_pair(6, 5));  // counters 2, 3, 4 were the dropped samples
 }

@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
+#include <vector>
 
 #include "diff_drive_can/feedback_transmitter.h"
 
@@ -126,7 +128,9 @@ TEST(WheelSpeedEstimator, AGapGivesNoSpeedUntilTheWindowHoldsSamplesAfterIt) {
     if (t < 1600000000LL) return;
     ++after;
     EXPECT_EQ(e.valid(), after >= 3) << after;
-    if (e.valid()) EXPECT_NEAR(e.speed(), 7.0, 0.05) << after;
+    if (e.valid()) {
+      EXPECT_NEAR(e.speed(), 7.0, 0.05) << after;
+    }
   });
   EXPECT_EQ(e.restarts(), 2u);
   EXPECT_GT(wheel.tx.droppedSilent(), 100u);
@@ -135,18 +139,132 @@ TEST(WheelSpeedEstimator, AGapGivesNoSpeedUntilTheWindowHoldsSamplesAfterIt) {
 TEST(WheelSpeedEstimator, AShortCounterPauseIsReindexedAndNeverReadAsSpeed) {
   // A 50 ms silence (shorter than the 0.1 s gap) with the counter paused: the frames after it
   // are 10 periods later than their counters say. They are pending (late) until kPauseConfirm of
-  // them agree, then re-indexed; the speed, from on-time samples only meanwhile, stays at 7.
+  // them agree, then re-indexed. Meanwhile the speed comes from on-time samples only, and only
+  // while the newest of those is less than `gap` older than the newest frame: from ~1.1 s until
+  // the pause is confirmed (16 frames after 1.05 s) there is no speed. Whatever speed there
+  // is reads 7, never the pause's displacement.
   Wheel wheel(5000000);
   WheelSpeedEstimator e;
   auto phi = [](double t) { return 7.0 * t; };
   wheel.run(e, 1000000000LL, phi, [](int64_t) {});
   wheel.tx.silence(1000000000LL, 1050000000LL);
+  int invalid = 0;
   wheel.run(e, 2000000000LL, phi, [&](int64_t t) {
-    ASSERT_TRUE(e.valid()) << t;
+    if (!e.valid()) {
+      ++invalid;
+      // the last on-time sample is the one at 0.995 s
+      EXPECT_GT(t, 1095000000LL) << "no speed only once the on-time samples are a gap old";
+      EXPECT_LT(t, 1135000000LL) << "the pause is confirmed after kPauseConfirm frames";
+      return;
+    }
     EXPECT_NEAR(e.speed(), 7.0, 0.05) << t;
   });
+  EXPECT_GT(invalid, 0);
+  EXPECT_TRUE(e.valid());
   EXPECT_EQ(e.pauses(), 1u);
   EXPECT_EQ(e.restarts(), 1u);
+}
+
+namespace {
+
+/// A wheel at 6 rad/s that brakes at 16 rad/s² (0.8 m/s² on 5 cm wheels) from t = 1 s to
+/// −0.3 rad/s, sampled every 5 ms by a controller whose sender stalls: at random times (every
+/// 30..300 ms) for 40..160 ms, as motor_sim inside a loaded guest. After a stall the samples due
+/// within max_backlog are sent in one burst stamped at its end. The older ones are either
+/// dropped and counted (counted_drops: the counter advances, the sample clock keeps its
+/// phase) or never taken, the schedule restarting at the end with the counter paused.
+struct StallingWheel {
+  static double speed(double t) { return t < 1.0 ? 6.0 : std::max(-0.3, 6.0 - 16.0 * (t - 1.0)); }
+  /// Runs 4 s; on_sample(t, e) after each frame the estimator took.
+  template <typename OnSample>
+  static void run(WheelSpeedEstimator& e, uint32_t seed, bool counted_drops, OnSample on_sample) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> length(0.04, 0.16), between(0.03, 0.3);
+    const double T = 0.005, dt = 1e-4, max_backlog = 0.05;
+    double t = 0.0, phi = 0.0, next_sample = 0.0, next_stall = 0.5;
+    uint8_t counter = 0;
+    bool first = true;
+    auto send = [&](double phi_sampled, double stamp) {
+      e.add(std::floor(phi_sampled * kTicksPerRad) / kTicksPerRad, counter++,
+            std::llround(1e9 * stamp), first);
+      first = false;
+      on_sample(stamp, e);
+    };
+    while (t < 4.0) {
+      if (t >= next_stall) {
+        std::vector<std::pair<double, double>> owed;  // (sample time, angle)
+        for (const double end = t + length(rng); t < end; t += dt) {
+          if (t >= next_sample) {
+            owed.emplace_back(next_sample, phi);
+            next_sample += T;
+          }
+          phi += speed(t) * dt;
+        }
+        if (counted_drops) {
+          while (!owed.empty() && t - owed.front().first > max_backlog) {
+            owed.erase(owed.begin());
+            ++counter;
+          }
+        } else if (!owed.empty() && t - owed.front().first > max_backlog) {
+          owed.clear();
+          next_sample = t;
+        }
+        for (const auto& o : owed) send(o.second, t);
+        next_stall = t + between(rng);
+      }
+      if (t >= next_sample) {
+        send(phi, t);
+        next_sample += T;
+      }
+      phi += speed(t) * dt;
+      t += dt;
+    }
+  }
+};
+
+}  // namespace
+
+TEST(WheelSpeedEstimator, StallsWithCountedDropsAndBurstsNeverMisreadTheSpeed) {
+  // Every speed given is the wheel's speed at the time it claims (newest sample − lag) within
+  // 0.2 rad/s (the window's curvature error at the start of braking); before, T̂ refitted on a
+  // burst after a restart read 21.6 rad/s for 6.
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    WheelSpeedEstimator e;
+    int valid = 0, samples = 0;
+    StallingWheel::run(e, seed, true, [&](double t, const WheelSpeedEstimator& est) {
+      ++samples;
+      if (!est.valid()) return;
+      ++valid;
+      EXPECT_NEAR(est.speed(), StallingWheel::speed(t - est.lag()), 0.2)
+          << "seed " << seed << ", t " << t;
+    });
+    EXPECT_EQ(e.pauses(), 0u) << "counted drops are not a pause, seed " << seed;
+    EXPECT_NEAR(e.period(), 0.005, 0.005 * 3e-3) << "seed " << seed;
+    // Stalls over the 0.1 s gap (about half of them) restart: min_samples and a frame after
+    // the burst each, so about 3/4 of the samples give a speed here (stalls 40 % of the time).
+    EXPECT_GT(valid, samples * 3 / 4) << "seed " << seed;
+  }
+}
+
+TEST(WheelSpeedEstimator, RepeatedCounterPausesGiveNoSpeedOnceThePendingSamplesSpanAGap) {
+  // The counter pauses at every stall, faster than kPauseConfirm frames confirm each pause:
+  // the speed from the last on-time sample would go stale while the wheel brakes (it read
+  // +0.08 rad/s for −0.3 over 0.6 s). Once the samples after the last on-time one span more
+  // than `gap`, there is no speed; whatever speed is given is right at the time it claims.
+  for (uint32_t seed = 1; seed <= 8; ++seed) {
+    WheelSpeedEstimator e;
+    int invalid_after_start = 0;
+    StallingWheel::run(e, seed, false, [&](double t, const WheelSpeedEstimator& est) {
+      if (!est.valid()) {
+        if (t > 0.5) ++invalid_after_start;
+        return;
+      }
+      EXPECT_NEAR(est.speed(), StallingWheel::speed(t - est.lag()), 0.2)
+          << "seed " << seed << ", t " << t;
+    });
+    EXPECT_GT(e.pauses(), 0u) << "seed " << seed;
+    EXPECT_GT(invalid_after_start, 0) << "seed " << seed;
+  }
 }
 
 TEST(WheelSpeedEstimator, ABaselineRestartsWithoutAJump) {
