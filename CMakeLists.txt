@@ -35,41 +35,41 @@ include_directories(include ${EIGEN3_INCLUDE_DIR})
 # Layer 1: the ROS-free core (kinematics, dynamics, wheel model, odometry, the base's control
 # loop, controller, feedback plausibility, identification, simulator, CAN protocol). Eigen only.
 add_library(diff_drive_can_core
-  src/core/base_control_loop.cpp
-  src/core/can_frame_text.cpp
-  src/core/can_protocol.cpp
-  src/core/closed_loop_simulation.cpp
-  src/core/dc_motor.cpp
-  src/core/diff_drive_kinematics.cpp
-  src/core/efforts.cpp
-  src/core/excitation.cpp
-  src/core/feedback_plausibility.cpp
-  src/core/frames.cpp
-  src/core/identification.cpp
-  src/core/bus_record.cpp
-  src/core/wheel_speed_estimator.cpp
-  src/core/odometry.cpp
-  src/core/online_identification.cpp
+  src/core/control/base_control_loop.cpp
+  src/core/control/speed_limiter.cpp
+  src/core/control/wheel_speed_controller.cpp
+  src/core/control/wheel_speed_estimator.cpp
+  src/core/identification/bus_record.cpp
+  src/core/identification/excitation.cpp
+  src/core/identification/identification.cpp
+  src/core/identification/online_identification.cpp
+  src/core/identification/recursive_least_squares.cpp
+  src/core/identification/savitzky_golay.cpp
+  src/core/model/dc_motor.cpp
+  src/core/model/diff_drive_kinematics.cpp
+  src/core/model/efforts.cpp
+  src/core/model/planar_rotation.cpp
+  src/core/model/robot_constraints.cpp
+  src/core/model/robot_dynamics.cpp
+  src/core/model/robot_parameters.cpp
+  src/core/model/state_equation.cpp
+  src/core/model/wheel_constraints.cpp
+  src/core/odometry/odometry.cpp
+  src/core/odometry/wheel_angle_feed.cpp
   src/core/parameter_check.cpp
-  src/core/recursive_least_squares.cpp
-  src/core/robot_constraints.cpp
-  src/core/robot_dynamics.cpp
-  src/core/robot_parameters.cpp
-  src/core/savitzky_golay.cpp
-  src/core/simulated_base.cpp
-  src/core/simulated_motor_controller.cpp
-  src/core/feedback_transmitter.cpp
-  src/core/speed_limiter.cpp
-  src/core/state_equation.cpp
-  src/core/wheel_angle_feed.cpp
-  src/core/wheel_constraints.cpp
-  src/core/wheel_speed_controller.cpp)
+  src/core/protocol/can_frame_text.cpp
+  src/core/protocol/can_protocol.cpp
+  src/core/protocol/feedback_plausibility.cpp
+  src/core/simulation/closed_loop_simulation.cpp
+  src/core/simulation/feedback_transmitter.cpp
+  src/core/simulation/simulated_base.cpp
+  src/core/simulation/simulated_motor_controller.cpp)
 
 # Layer 1b: the core's file loaders, config/*.yaml (yaml-cpp) and URDF (urdfdom), kept out of
 # the core so that it links Eigen only.
 add_library(diff_drive_can_config
-  src/core/robot_parameters_yaml.cpp
-  src/core/urdf_geometry.cpp)
+  src/config/robot_parameters_yaml.cpp
+  src/config/urdf_geometry.cpp)
 target_include_directories(diff_drive_can_config PRIVATE ${YAML_CPP_INCLUDE_DIRS}
                            ${urdfdom_INCLUDE_DIRS})
 target_link_libraries(diff_drive_can_config diff_drive_can_core ${YAML_CPP_LIBRARIES}

@@ -34,8 +34,8 @@
 #include <thread>
 #include <vector>
 
-#include "diff_drive_can/can_protocol.h"
-#include "diff_drive_can/socketcan.h"
+#include "diff_drive_can/can/socketcan.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
 
 using namespace diff_drive_can;
 

@@ -9,10 +9,10 @@
 #include <cstdio>
 #include <vector>
 
-#include "diff_drive_can/can_protocol.h"
-#include "diff_drive_can/robot_parameters.h"
-#include "diff_drive_can/speed_limiter.h"
-#include "diff_drive_can/wheel_speed_controller.h"
+#include "diff_drive_can/core/control/speed_limiter.h"
+#include "diff_drive_can/core/control/wheel_speed_controller.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
 #include "estimators.h"
 #include "wheel_streams.h"
 

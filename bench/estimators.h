@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/odometry.h"
+#include "diff_drive_can/core/odometry/odometry.h"
 #include "wheel_streams.h"
 
 #ifdef BENCH_HAVE_ANCHOR

@@ -20,8 +20,9 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/closed_loop_simulation.h"
-#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
+#include "diff_drive_can/core/simulation/closed_loop_simulation.h"
 
 using namespace diff_drive_can;
 

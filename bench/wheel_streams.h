@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
 
 namespace diff_drive_can {
 namespace bench {

@@ -39,7 +39,7 @@ except ImportError:
                      " run with /usr/bin/python3\n")
     sys.exit(2)
 
-# The can-utils text format, as in include/diff_drive_can/can_frame_text.h: standard 11-bit
+# The can-utils text format, as in include/diff_drive_can/core/protocol/can_frame_text.h: standard 11-bit
 # identifiers of 3 hex digits, 0..8 data bytes with an optional "." between bytes, and the
 # optional direction flag R/T of `candump -L -x` and asc2log.
 LINE = re.compile(r"^\((\d{1,12})\.(\d{1,9})\) (\S{1,15}) ([0-9A-Fa-f]{3})#"

@@ -11,7 +11,7 @@
   contact point, at −r·ẑ from the centre, moves at ω·ŷ × (−r·ẑ) = −ω·r·x̂ relative to the centre,
   so without slip the centre (and the robot) moves at +ω·r·x̂: a positive joint velocity drives
   FORWARD, on both sides. The joint velocities are the seed's ω_D (right) and ω_E (left)
-  unchanged: joint_to_seed = +1 for both (include/diff_drive_can/urdf_geometry.h); a right axis
+  unchanged: joint_to_seed = +1 for both (include/diff_drive_can/config/urdf_geometry.h); a right axis
   of 0 −1 0 would give −1.
 
   Inertials match the seed's model J_V = diag(m, J_θ) with config/robot.yaml's numbers: total mass

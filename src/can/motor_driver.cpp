@@ -1,10 +1,10 @@
 // The base's side of the CAN link to the two motor controllers: see motor_driver.h.
-#include "diff_drive_can/motor_driver.h"
+#include "diff_drive_can/can/motor_driver.h"
 
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/parameter_check.h"
+#include "diff_drive_can/core/parameter_check.h"
 
 namespace diff_drive_can {
 namespace {

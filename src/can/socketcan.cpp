@@ -1,5 +1,5 @@
-// Raw SocketCAN socket: see include/diff_drive_can/socketcan.h for the state machine.
-#include "diff_drive_can/socketcan.h"
+// Raw SocketCAN socket: see include/diff_drive_can/can/socketcan.h for the state machine.
+#include "diff_drive_can/can/socketcan.h"
 
 #include <linux/can.h>
 #include <linux/can/error.h>
@@ -15,7 +15,7 @@
 #include <cstring>
 #include <limits>
 
-#include "diff_drive_can/parameter_check.h"
+#include "diff_drive_can/core/parameter_check.h"
 
 namespace diff_drive_can {
 

@@ -1,5 +1,5 @@
 // One check helper family, one message format: see parameter_check.h.
-#include "diff_drive_can/parameter_check.h"
+#include "diff_drive_can/core/parameter_check.h"
 
 #include <cmath>
 #include <sstream>

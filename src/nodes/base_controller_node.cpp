@@ -32,16 +32,16 @@
 #include <limits>
 #include <memory>
 
-#include "diff_drive_can/base_control_loop.h"
-#include "diff_drive_can/drive_geometry_config.h"
-#include "diff_drive_can/feedback_plausibility.h"
-#include "diff_drive_can/loop_reconfigure.h"
-#include "diff_drive_can/measured_wheel_speeds.h"
-#include "diff_drive_can/motor_driver.h"
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/parameter_check.h"
-#include "diff_drive_can/parameter_double_buffer.h"
-#include "diff_drive_can/wheel_state_conversion.h"
+#include "diff_drive_can/can/motor_driver.h"
+#include "diff_drive_can/core/control/base_control_loop.h"
+#include "diff_drive_can/core/control/measured_wheel_speeds.h"
+#include "diff_drive_can/core/control/parameter_double_buffer.h"
+#include "diff_drive_can/core/parameter_check.h"
+#include "diff_drive_can/core/protocol/feedback_plausibility.h"
+#include "diff_drive_can/ros/drive_geometry_config.h"
+#include "diff_drive_can/ros/loop_reconfigure.h"
+#include "diff_drive_can/ros/node_config.h"
+#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 

@@ -10,9 +10,9 @@
 #include <cstdio>
 #include <string>
 
-#include "diff_drive_can/can_frame_text.h"
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/socketcan.h"
+#include "diff_drive_can/can/socketcan.h"
+#include "diff_drive_can/core/protocol/can_frame_text.h"
+#include "diff_drive_can/ros/node_config.h"
 
 using namespace diff_drive_can;
 

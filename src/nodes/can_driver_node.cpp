@@ -10,9 +10,9 @@
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
-#include "diff_drive_can/motor_driver.h"
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/wheel_state_conversion.h"
+#include "diff_drive_can/can/motor_driver.h"
+#include "diff_drive_can/ros/node_config.h"
+#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 

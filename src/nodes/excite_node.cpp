@@ -18,9 +18,9 @@
 #include <cstring>
 #include <string>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/excitation.h"
-#include "diff_drive_can/node_config.h"
+#include "diff_drive_can/core/identification/excitation.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/ros/node_config.h"
 
 using namespace diff_drive_can;
 

@@ -18,9 +18,9 @@
 #include <cstdio>
 #include <string>
 
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/online_identification.h"
-#include "diff_drive_can/robot_dynamics.h"
+#include "diff_drive_can/core/identification/online_identification.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/ros/node_config.h"
 
 using namespace diff_drive_can;
 

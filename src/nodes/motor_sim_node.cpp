@@ -25,13 +25,13 @@
 #include <cmath>
 #include <ctime>
 
-#include "diff_drive_can/can_protocol.h"
-#include "diff_drive_can/feedback_transmitter.h"
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/parameter_check.h"
-#include "diff_drive_can/simulated_base.h"
-#include "diff_drive_can/simulated_motor_controller.h"
-#include "diff_drive_can/socketcan.h"
+#include "diff_drive_can/can/socketcan.h"
+#include "diff_drive_can/core/parameter_check.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
+#include "diff_drive_can/core/simulation/feedback_transmitter.h"
+#include "diff_drive_can/core/simulation/simulated_base.h"
+#include "diff_drive_can/core/simulation/simulated_motor_controller.h"
+#include "diff_drive_can/ros/node_config.h"
 
 using namespace diff_drive_can;
 

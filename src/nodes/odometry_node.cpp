@@ -20,15 +20,15 @@
 #include <cmath>
 #include <sstream>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/drive_geometry_config.h"
-#include "diff_drive_can/motor_driver.h"
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/odometry.h"
-#include "diff_drive_can/parameter_check.h"
-#include "diff_drive_can/wheel_angle_feed.h"
-#include "diff_drive_can/wheel_speed_estimator.h"
-#include "diff_drive_can/wheel_state_conversion.h"
+#include "diff_drive_can/can/motor_driver.h"
+#include "diff_drive_can/core/control/wheel_speed_estimator.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/core/odometry/odometry.h"
+#include "diff_drive_can/core/odometry/wheel_angle_feed.h"
+#include "diff_drive_can/core/parameter_check.h"
+#include "diff_drive_can/ros/drive_geometry_config.h"
+#include "diff_drive_can/ros/node_config.h"
+#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 

@@ -1,10 +1,10 @@
 // robot_description + drive/* → DriveGeometry (see drive_geometry_config.h).
-#include "diff_drive_can/drive_geometry_config.h"
+#include "diff_drive_can/ros/drive_geometry_config.h"
 
 #include <cmath>
 
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/urdf_geometry.h"
+#include "diff_drive_can/config/urdf_geometry.h"
+#include "diff_drive_can/ros/node_config.h"
 
 namespace diff_drive_can {
 

@@ -1,6 +1,6 @@
 // Conversions between BaseControllerConfig (cfg/BaseController.cfg) and the loop's parameter
 // set, and the reconfigure names of its keys (loop_reconfigure.h).
-#include "diff_drive_can/loop_reconfigure.h"
+#include "diff_drive_can/ros/loop_reconfigure.h"
 
 #include <sstream>
 

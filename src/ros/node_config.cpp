@@ -1,10 +1,10 @@
 // ROS parameters → validated configuration structs for the nodes (see node_config.h).
-#include "diff_drive_can/node_config.h"
+#include "diff_drive_can/ros/node_config.h"
 
 #include <sstream>
 
-#include "diff_drive_can/identification.h"
-#include "diff_drive_can/parameter_check.h"
+#include "diff_drive_can/core/identification/identification.h"
+#include "diff_drive_can/core/parameter_check.h"
 
 namespace diff_drive_can {
 

@@ -1,5 +1,5 @@
 // MotorDriver channels → WheelState / WheelStates messages (see wheel_state_conversion.h).
-#include "diff_drive_can/wheel_state_conversion.h"
+#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 #include <algorithm>
 #include <cmath>

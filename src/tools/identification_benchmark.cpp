@@ -13,11 +13,12 @@
 #include <cstdio>
 #include <vector>
 
-#include "diff_drive_can/closed_loop_simulation.h"
-#include "diff_drive_can/excitation.h"
-#include "diff_drive_can/identification.h"
-#include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/simulated_base.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/identification/excitation.h"
+#include "diff_drive_can/core/identification/identification.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/core/simulation/closed_loop_simulation.h"
+#include "diff_drive_can/core/simulation/simulated_base.h"
 
 using namespace diff_drive_can;
 

@@ -5,8 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/state_equation.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/core/model/state_equation.h"
 
 using namespace diff_drive_can;
 

@@ -14,9 +14,9 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/robot_constraints.h"
-#include "diff_drive_can/urdf_geometry.h"
-#include "diff_drive_can/wheel_constraints.h"
+#include "diff_drive_can/config/urdf_geometry.h"
+#include "diff_drive_can/core/model/robot_constraints.h"
+#include "diff_drive_can/core/model/wheel_constraints.h"
 
 using namespace diff_drive_can;
 

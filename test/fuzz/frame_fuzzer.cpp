@@ -14,9 +14,9 @@
 #include <cstring>
 #include <utility>
 
-#include "diff_drive_can/can_protocol.h"
-#include "diff_drive_can/feedback_plausibility.h"
-#include "diff_drive_can/motor_driver.h"
+#include "diff_drive_can/can/motor_driver.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
+#include "diff_drive_can/core/protocol/feedback_plausibility.h"
 
 using namespace diff_drive_can;
 

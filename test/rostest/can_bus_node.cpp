@@ -14,10 +14,10 @@
 #include <mutex>
 #include <thread>
 
-#include "diff_drive_can/can_protocol.h"
-#include "diff_drive_can/node_config.h"
-#include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/socketcan.h"
+#include "diff_drive_can/can/socketcan.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
+#include "diff_drive_can/ros/node_config.h"
 #include "rostest_helpers.h"
 
 using namespace diff_drive_can;

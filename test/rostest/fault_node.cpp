@@ -35,7 +35,7 @@
 #include <thread>
 #include <vector>
 
-#include "diff_drive_can/can_protocol.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
 #include "rostest_helpers.h"
 
 using diff_drive_can::CanFrame;

@@ -17,7 +17,7 @@
 #include <string>
 #include <thread>
 
-#include "diff_drive_can/excitation.h"
+#include "diff_drive_can/core/identification/excitation.h"
 #include "rostest_helpers.h"
 
 using diff_drive_can::Multisine;

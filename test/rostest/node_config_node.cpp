@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/drive_geometry_config.h"
-#include "diff_drive_can/node_config.h"
+#include "diff_drive_can/ros/drive_geometry_config.h"
+#include "diff_drive_can/ros/node_config.h"
 
 using namespace diff_drive_can;
 

@@ -2,14 +2,14 @@
 // controller and its return, saturation, the forward prediction of the measurement), with the
 // expected numbers derived from the limiter and PI laws in the comments; garbage measurements at
 // every transition (the reference stays inside the limits), and the runaway brake.
-#include "diff_drive_can/base_control_loop.h"
+#include "diff_drive_can/core/control/base_control_loop.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

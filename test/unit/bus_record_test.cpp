@@ -1,6 +1,6 @@
 // busRecord: command and feedback frames of a candump log → voltage samples at the bus times
 // and encoder samples on the controllers' counter clocks, exact under receive-stamp jitter.
-#include "diff_drive_can/bus_record.h"
+#include "diff_drive_can/core/identification/bus_record.h"
 
 #include <gtest/gtest.h>
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/can_protocol.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
 
 using namespace diff_drive_can;
 using namespace diff_drive_can::protocol;

@@ -2,7 +2,7 @@
 // rounding, range limits, NaN/Inf, identifier and DLC checks, wrap-safe tick differences,
 // rolling-counter gaps, round trips over random and edge values; and the can-utils text
 // format of frames and `candump -L` lines.
-#include "diff_drive_can/can_protocol.h"
+#include "diff_drive_can/core/protocol/can_protocol.h"
 
 #include <gtest/gtest.h>
 
@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "diff_drive_can/can_frame_text.h"
+#include "diff_drive_can/core/protocol/can_frame_text.h"
 
 using namespace diff_drive_can;
 using namespace diff_drive_can::protocol;

@@ -1,7 +1,7 @@
 // ClosedLoopSimulation: its parameters and their checks against config/base_controller.yaml,
 // exact simulated time, the command path through the frames (1 mV), standstill from rest,
 // tracking of a constant twist, and determinism.
-#include "diff_drive_can/closed_loop_simulation.h"
+#include "diff_drive_can/core/simulation/closed_loop_simulation.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
@@ -9,7 +9,7 @@
 #include <cmath>
 #include <string>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
 
 using namespace diff_drive_can;
 

@@ -2,9 +2,9 @@
 // M_q and B_q, the linear-in-parameters regressors Φ_V and Φ_q.
 #include <gtest/gtest.h>
 
-#include "diff_drive_can/dc_motor.h"
-#include "diff_drive_can/efforts.h"
-#include "diff_drive_can/robot_dynamics.h"
+#include "diff_drive_can/core/model/dc_motor.h"
+#include "diff_drive_can/core/model/efforts.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

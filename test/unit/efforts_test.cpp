@@ -1,6 +1,6 @@
 // Efforts of the seed: F_V = ((ᵛT_W)ᵀ)⁻¹·τ against the printed f_L, τ_θ sums; F = ᑫT_V·F_V;
 // τ = (ᵛT_W)ᵀ·(ᑫT_V)ᵀ·F; power conservation P_q = Fᵀq' = τᵀW = P_W.
-#include "diff_drive_can/efforts.h"
+#include "diff_drive_can/core/model/efforts.h"
 
 #include <gtest/gtest.h>
 

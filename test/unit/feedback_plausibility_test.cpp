@@ -2,14 +2,14 @@
 // path fed frame by frame (MotorDriver::processFrame, no socket): forged jumps, replays,
 // second senders and stale stamps are rejected and counted; a real gap is integrated; a
 // controller whose stream stays implausible is offline until its stream is consistent again.
-#include "diff_drive_can/feedback_plausibility.h"
+#include "diff_drive_can/core/protocol/feedback_plausibility.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "diff_drive_can/motor_driver.h"
+#include "diff_drive_can/can/motor_driver.h"
 
 using namespace diff_drive_can;
 

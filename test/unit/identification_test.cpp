@@ -5,7 +5,7 @@
 // samples at 200 Hz with 0–0.3 ms sampling jitter. Expected values are M_V(p), B_V(p) of the
 // simulated robot's parameters p; the identifier gets a prior whose body and rotor values are
 // deliberately wrong (they only scale the conditioning), so it cannot echo them.
-#include "diff_drive_can/identification.h"
+#include "diff_drive_can/core/identification/identification.h"
 
 #include <gtest/gtest.h>
 
@@ -14,11 +14,11 @@
 #include <random>
 #include <sstream>
 
-#include "diff_drive_can/excitation.h"
-#include "diff_drive_can/recursive_least_squares.h"
-#include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/savitzky_golay.h"
-#include "diff_drive_can/simulated_base.h"
+#include "diff_drive_can/core/identification/excitation.h"
+#include "diff_drive_can/core/identification/recursive_least_squares.h"
+#include "diff_drive_can/core/identification/savitzky_golay.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/core/simulation/simulated_base.h"
 #include "simulated_recording.h"
 
 using namespace diff_drive_can;

@@ -19,8 +19,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
 
 using namespace diff_drive_can;
 

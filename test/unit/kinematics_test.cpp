@@ -4,8 +4,8 @@
 
 #include <cmath>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/frames.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/planar_rotation.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

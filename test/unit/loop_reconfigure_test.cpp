@@ -2,7 +2,7 @@
 // through BaseControllerConfig and back, the cfg's defaults are the code's, every key that
 // validate() can name has a parameter of that reconfigure name, and the ranges the server
 // clamps to accept every value the start-up accepts.
-#include "diff_drive_can/loop_reconfigure.h"
+#include "diff_drive_can/ros/loop_reconfigure.h"
 
 #include <gtest/gtest.h>
 

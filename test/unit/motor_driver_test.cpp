@@ -1,7 +1,7 @@
 // MotorDriver on a real vcan0 (scripts/with-vcan provides one), against a peer raw socket
 // playing the two motor controllers: feedback → wheel state (unwrapping, counter gaps,
 // baselines), heartbeats → online, commands on the bus decoded on the peer side.
-#include "diff_drive_can/motor_driver.h"
+#include "diff_drive_can/can/motor_driver.h"
 
 #include <gtest/gtest.h>
 #include <linux/can.h>

@@ -1,14 +1,14 @@
 // Odometry: exact arcs (closed-form circle, straight line, tiny Δθ), the windowed twist
 // (exact for constant speed, lag window/2 on a ramp, no spikes from uneven intervals),
 // baseline and reset handling, sample status, and the covariances.
-#include "diff_drive_can/odometry.h"
+#include "diff_drive_can/core/odometry/odometry.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/wheel_angle_feed.h"
+#include "diff_drive_can/core/odometry/wheel_angle_feed.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

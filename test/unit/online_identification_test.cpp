@@ -5,7 +5,7 @@
 // callbacks receive them. The true P is parameterVector(M_V, B_V) of the simulated robot.
 // The timing gate's cases give the same record late stamps (withLateStamps): each encoder stamp
 // moved later by an independent, seeded random lateness, as a loaded host delivers them.
-#include "diff_drive_can/online_identification.h"
+#include "diff_drive_can/core/identification/online_identification.h"
 
 #include <gtest/gtest.h>
 
@@ -14,8 +14,8 @@
 #include <iostream>
 #include <random>
 
-#include "diff_drive_can/excitation.h"
-#include "diff_drive_can/robot_dynamics.h"
+#include "diff_drive_can/core/identification/excitation.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
 #include "simulated_recording.h"
 
 using namespace diff_drive_can;

@@ -1,6 +1,6 @@
 // The one check helper family (parameter_check.h): every rule gives "<prefix><name> = <value>
 // must be <rule>", one message per failed check, none for a value that passes.
-#include "diff_drive_can/parameter_check.h"
+#include "diff_drive_can/core/parameter_check.h"
 
 #include <gtest/gtest.h>
 

@@ -1,14 +1,14 @@
 // ParameterDoubleBuffer: the loop takes each published set once, the newest when several came
 // between two periods, never half of one while the writer copies the next (a writer thread
 // against a reader that polls like the loop), and BaseControlLoopParameters go through whole.
-#include "diff_drive_can/parameter_double_buffer.h"
+#include "diff_drive_can/core/control/parameter_double_buffer.h"
 
 #include <gtest/gtest.h>
 
 #include <array>
 #include <thread>
 
-#include "diff_drive_can/base_control_loop.h"
+#include "diff_drive_can/core/control/base_control_loop.h"
 
 using namespace diff_drive_can;
 

@@ -2,14 +2,14 @@
 // example, omnidirectional castor and Swedish robots (inverse then forward kinematics), the
 // degenerate Swedish β = 90° wheel, bicycle and Ackermann steering, and the seed's table of
 // 1–4-wheel configurations with their degree of mobility δ_m and steerability δ_s.
-#include "diff_drive_can/robot_constraints.h"
+#include "diff_drive_can/core/model/robot_constraints.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/frames.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/planar_rotation.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

@@ -1,10 +1,12 @@
 // Loading config/robot.yaml and validating RobotParameters (bad values are named, not clamped).
-#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <fstream>
+
+#include "diff_drive_can/config/robot_parameters_yaml.h"
 
 using namespace diff_drive_can;
 

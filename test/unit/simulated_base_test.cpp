@@ -1,11 +1,11 @@
 // SimulatedBase: wheel angles are the integral of W = ᵂT_V·V, encoders quantise them, the
 // supply clips E, braking and coasting behave as the motor equations say.
-#include "diff_drive_can/simulated_base.h"
+#include "diff_drive_can/core/simulation/simulated_base.h"
 
 #include <gtest/gtest.h>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/robot_dynamics.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
 
 using namespace diff_drive_can;
 

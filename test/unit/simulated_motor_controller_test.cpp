@@ -1,14 +1,14 @@
 // SimulatedMotorController: the watchdog (none yet, fresh, expiry exactly at watchdog_timeout),
 // brake/coast/drive from the command flags, status bits latched until the heartbeat, the
 // heartbeat state, feedback counters and lost commands, frames of other nodes ignored.
-#include "diff_drive_can/simulated_motor_controller.h"
+#include "diff_drive_can/core/simulation/simulated_motor_controller.h"
 
 #include <gtest/gtest.h>
 
 #include <utility>
 #include <vector>
 
-#include "diff_drive_can/feedback_transmitter.h"
+#include "diff_drive_can/core/simulation/feedback_transmitter.h"
 
 using namespace diff_drive_can;
 

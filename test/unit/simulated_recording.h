@@ -12,9 +12,9 @@
 #include <random>
 #include <vector>
 
-#include "diff_drive_can/excitation.h"
-#include "diff_drive_can/identification.h"
-#include "diff_drive_can/simulated_base.h"
+#include "diff_drive_can/core/identification/excitation.h"
+#include "diff_drive_can/core/identification/identification.h"
+#include "diff_drive_can/core/simulation/simulated_base.h"
 
 namespace diff_drive_can {
 namespace test {

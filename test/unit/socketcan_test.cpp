@@ -1,7 +1,7 @@
 // SocketCan on a real vcan0 (scripts/with-vcan provides one): opening and its errors, kernel
 // filters, receive stamps, error frames → states, recovery, the interface going down and
 // coming back, non-blocking I/O. The peer is a plain raw socket on the same interface.
-#include "diff_drive_can/socketcan.h"
+#include "diff_drive_can/can/socketcan.h"
 
 #include <gtest/gtest.h>
 #include <linux/can.h>

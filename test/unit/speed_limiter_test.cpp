@@ -1,6 +1,6 @@
 // SpeedLimiter and TwistLimiter against closed-form limited profiles: the acceleration ramp,
 // the jerk-limited S-curve, the jerk bound per period, stopping without backing up, NaN.
-#include "diff_drive_can/speed_limiter.h"
+#include "diff_drive_can/core/control/speed_limiter.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
 // The seed's 5th-order state equation and its RK4 step: steady state under constant E, the
 // state derivative against τ_V = M_V·V' + B_V·V, and the exact circular arc under constant V.
-#include "diff_drive_can/state_equation.h"
+#include "diff_drive_can/core/model/state_equation.h"
 
 #include <gtest/gtest.h>
 
-#include "diff_drive_can/robot_dynamics.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

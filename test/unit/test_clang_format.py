@@ -21,7 +21,7 @@ def cpp_files():
 def test_the_file_list_is_not_empty():
     names = [os.path.relpath(f, REPO) for f in cpp_files()]
     assert "src/nodes/base_controller_node.cpp" in names, names
-    assert "include/diff_drive_can/odometry.h" in names, names
+    assert "include/diff_drive_can/core/odometry/odometry.h" in names, names
 
 
 def test_every_cpp_file_is_clang_format_clean():

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <random>
 
-#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
 
 namespace diff_drive_can {
 namespace test {

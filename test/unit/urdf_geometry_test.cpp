@@ -2,7 +2,7 @@
 // (b = 0.30 m, r = 0.05 m, the seed's differential-drive matrices), the full transform chain,
 // the joint-axis sign, and one error per kind of bad URDF, each naming the offending joint.
 // The URDF's inertials are checked in urdf_inertials_test.
-#include "diff_drive_can/urdf_geometry.h"
+#include "diff_drive_can/config/urdf_geometry.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,9 @@
 #include <fstream>
 #include <sstream>
 
-#include "diff_drive_can/diff_drive_kinematics.h"
-#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

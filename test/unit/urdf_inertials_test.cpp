@@ -14,7 +14,8 @@
 #include <sstream>
 #include <string>
 
-#include "diff_drive_can/robot_parameters.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/model/robot_parameters.h"
 
 using namespace diff_drive_can;
 

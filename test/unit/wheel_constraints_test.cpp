@@ -2,13 +2,13 @@
 // signs (contact-point velocity projected on the axle and the rolling direction), the castor's
 // d·α' term, the Swedish wheel's rows against the physics of its roller contact point (β = 0,
 // 90° and between), and the placement helpers.
-#include "diff_drive_can/wheel_constraints.h"
+#include "diff_drive_can/core/model/wheel_constraints.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "diff_drive_can/frames.h"
+#include "diff_drive_can/core/model/planar_rotation.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

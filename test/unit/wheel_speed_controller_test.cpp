@@ -1,15 +1,15 @@
 // WheelSpeedController: W_ref by hand, feed-forward against the seed's dynamics and state
 // equation, closed loop on a perturbed model, saturation with anti-windup, reset, bad input.
-#include "diff_drive_can/wheel_speed_controller.h"
+#include "diff_drive_can/core/control/wheel_speed_controller.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "diff_drive_can/robot_dynamics.h"
-#include "diff_drive_can/speed_limiter.h"
-#include "diff_drive_can/state_equation.h"
+#include "diff_drive_can/core/control/speed_limiter.h"
+#include "diff_drive_can/core/model/robot_dynamics.h"
+#include "diff_drive_can/core/model/state_equation.h"
 #include "test_helpers.h"
 
 using namespace diff_drive_can;

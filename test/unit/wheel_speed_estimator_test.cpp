@@ -2,7 +2,7 @@
 // (FeedbackTransmitter's real send times), the lag it derives, no speed before the period is
 // known or after a gap until the window holds samples, and a paused counter re-indexed without
 // the pause's displacement ever reading as a speed.
-#include "diff_drive_can/wheel_speed_estimator.h"
+#include "diff_drive_can/core/control/wheel_speed_estimator.h"
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "diff_drive_can/feedback_transmitter.h"
+#include "diff_drive_can/core/simulation/feedback_transmitter.h"
 
 using namespace diff_drive_can;
 

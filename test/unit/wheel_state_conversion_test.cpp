@@ -8,16 +8,16 @@
 // Each message also goes into WheelAngleFeed + Odometry as odometry_node feeds them, so that
 // a test shows what a flag means for the pose: a gap held and then integrated whole, a
 // restart's gap dropped without a turn.
-#include "diff_drive_can/wheel_state_conversion.h"
+#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <memory>
 
-#include "diff_drive_can/motor_driver.h"
-#include "diff_drive_can/odometry.h"
-#include "diff_drive_can/wheel_angle_feed.h"
+#include "diff_drive_can/can/motor_driver.h"
+#include "diff_drive_can/core/odometry/odometry.h"
+#include "diff_drive_can/core/odometry/wheel_angle_feed.h"
 
 using namespace diff_drive_can;
 

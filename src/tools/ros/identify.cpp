@@ -22,9 +22,10 @@
 #include <iostream>
 #include <string>
 
-#include "diff_drive_can/bus_record.h"
-#include "diff_drive_can/identification.h"
-#include "diff_drive_can/wheel_state_conversion.h"
+#include "diff_drive_can/config/robot_parameters_yaml.h"
+#include "diff_drive_can/core/identification/bus_record.h"
+#include "diff_drive_can/core/identification/identification.h"
+#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 
