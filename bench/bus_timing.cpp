@@ -1,5 +1,5 @@
 // bench_bus_timing: timing of the running stack measured from the bus, with the kernel's
-// receive stamps of a raw SocketCAN socket of its own (issue #11 items 5 and 6). Modes:
+// receive stamps of a raw SocketCAN socket of its own (the CAN floor and the stamp path). Modes:
 //   loop     the control loop's period: the stamps of one command identifier (0x200 + right
 //            node id), over --seconds while it drives the robot in a circle through cmd_vel;
 //            period p50/p99/max, the share within ±10 % of --period, and the bus load

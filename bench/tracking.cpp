@@ -1,4 +1,4 @@
-// Tracking, feed-forward against PI (issue #11): the base controller's loop on motor_sim's
+// Tracking, feed-forward against PI: the base controller's loop on motor_sim's
 // robot (ClosedLoopSimulation: BaseControlLoop at 100 Hz, SimulatedBase at 1 kHz behind two
 // SimulatedMotorControllers, quantised encoders at 200 Hz, the 20 ms measurement window) follows
 // a chirp and a square-wave cmd_vel within config/base_controller.yaml's limits, in three modes
@@ -37,7 +37,7 @@ constexpr double kAccelMargin = 0.9;   ///< chirp's peak acceleration â‰¤ this Ã
 constexpr double kSquareV = 0.4;       ///< square wave, linear [m/s]
 constexpr double kSquareOmega = 1.0;   ///< square wave, angular [rad/s]
 constexpr double kSquarePeriod = 4.0;  ///< [s]
-constexpr double kTargetRatio = 5.0;   ///< PI only / feed-forward + PI RMS (issue #11)
+constexpr double kTargetRatio = 5.0;   ///< PI only / feed-forward + PI RMS: the target ratio
 
 struct Signal {
   const char* name;

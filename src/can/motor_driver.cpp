@@ -51,17 +51,13 @@ std::vector<std::string> MotorDriverConfig::validate(const std::string& prefix) 
 MotorDriver::MotorDriver(const MotorDriverConfig& config) : config_(config) { reset(); }
 
 void MotorDriver::reset() {
-  for (WheelChannelState* wheel : {&right_, &left_}) {
-    *wheel = WheelChannelState();
-    wheel->heartbeat_timeout_ns = secondsToNs(config_.heartbeat_timeout);
-    wheel->feedback_timeout_ns = secondsToNs(config_.feedback_timeout);
+  const int node_ids[2] = {config_.right_node_id, config_.left_node_id};
+  for (int i = 0; i < 2; ++i) {
+    channels_[i] = Channel();
+    channels_[i].state.node_id = node_ids[i];
+    channels_[i].state.heartbeat_timeout_ns = secondsToNs(config_.heartbeat_timeout);
+    channels_[i].state.feedback_timeout_ns = secondsToNs(config_.feedback_timeout);
   }
-  right_.node_id = config_.right_node_id;
-  left_.node_id = config_.left_node_id;
-  right_rebaseline_ = left_rebaseline_ = false;
-  right_was_online_ = left_was_online_ = false;
-  right_candidate_run_ = left_candidate_run_ = 0;
-  right_counter_ = left_counter_ = 0;
   status_ = MotorDriverStatus();
   limits_ = config_.plausibilityLimits();
 }
@@ -101,21 +97,15 @@ int MotorDriver::processIncoming(int64_t now_real_ns) {
     }
   }
   if (frames >= config_.max_frames_per_call) ++status_.read_cap_hits;
-  struct {
-    WheelChannelState& wheel;
-    bool& was_online;
-    bool& rebaseline;
-  } wheels[2] = {{right_, right_was_online_, right_rebaseline_},
-                 {left_, left_was_online_, left_rebaseline_}};
-  for (auto& w : wheels) {
-    const bool online = w.wheel.online(now_real_ns);
-    if (w.was_online && !online) ++w.wheel.offline_events;
+  for (Channel& c : channels_) {
+    const bool online = c.state.online(now_real_ns);
+    if (c.was_online && !online) ++c.state.offline_events;
     // Without heartbeats and without a rate bound the controller may have restarted its
     // count unseen: rebaseline. With the bound, the step over the gap tells (handleFeedback).
-    if (!w.wheel.heartbeatFresh(now_real_ns) && !(limits_.max_ticks_per_second > 0.0)) {
-      w.rebaseline = true;
+    if (!c.state.heartbeatFresh(now_real_ns) && !(limits_.max_ticks_per_second > 0.0)) {
+      c.rebaseline = true;
     }
-    w.was_online = online;
+    c.was_online = online;
   }
   return frames;
 }
@@ -132,15 +122,13 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_real_ns) {
     ++status_.unknown_frames;
     return;
   }
-  WheelChannelState& wheel = is_right ? right_ : left_;
-  bool& rebaseline = is_right ? right_rebaseline_ : left_rebaseline_;
+  Channel& channel = channels_[is_right ? 0 : 1];
   switch (type) {
     case protocol::FrameType::feedback:
-      handleFeedback(wheel, rebaseline, is_right ? right_candidate_ : left_candidate_,
-                     is_right ? right_candidate_run_ : left_candidate_run_, frame, stamp_real_ns);
+      handleFeedback(channel, frame, stamp_real_ns);
       break;
     case protocol::FrameType::heartbeat:
-      handleHeartbeat(wheel, rebaseline, frame, stamp_real_ns);
+      handleHeartbeat(channel, frame, stamp_real_ns);
       break;
     case protocol::FrameType::command:
       ++status_.foreign_command_frames;  // our own frames are not looped back to us
@@ -150,9 +138,11 @@ void MotorDriver::handleFrame(const CanFrame& frame, int64_t stamp_real_ns) {
   }
 }
 
-void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
-                                 FeedbackReference& candidate, int& candidate_run,
-                                 const CanFrame& frame, int64_t stamp_real_ns) {
+void MotorDriver::handleFeedback(Channel& channel, const CanFrame& frame, int64_t stamp_real_ns) {
+  WheelChannelState& wheel = channel.state;
+  bool& rebaseline = channel.rebaseline;
+  FeedbackReference& candidate = channel.candidate;
+  int& candidate_run = channel.candidate_run;
   protocol::EncoderFeedback feedback;
   if (protocol::decodeFeedback(frame, wheel.node_id, feedback) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -225,8 +215,8 @@ void MotorDriver::handleFeedback(WheelChannelState& wheel, bool& rebaseline,
   ++wheel.sequence;
 }
 
-void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                                  int64_t stamp_real_ns) {
+void MotorDriver::handleHeartbeat(Channel& channel, const CanFrame& frame, int64_t stamp_real_ns) {
+  WheelChannelState& wheel = channel.state;
   protocol::Heartbeat heartbeat;
   if (protocol::decodeHeartbeat(frame, wheel.node_id, heartbeat) != protocol::CodecStatus::ok) {
     ++wheel.malformed_frames;
@@ -238,35 +228,35 @@ void MotorDriver::handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, co
   wheel.heartbeat = heartbeat;
   wheel.heartbeat_stamp_real_ns = stamp_real_ns;
   // A controller that (re)boots restarts its encoder count.
-  if (heartbeat.state == protocol::ControllerState::boot) rebaseline = true;
+  if (heartbeat.state == protocol::HeartbeatState::boot) channel.rebaseline = true;
 }
 
 CommandSendResult MotorDriver::sendCommands(double e_right_V, double e_left_V, bool enable,
                                             const std::array<bool, 2>& brake, int64_t now_real_ns) {
   status_.last_command_real_ns = now_real_ns;
   CommandSendResult result;
-  CanFrame right_frame, left_frame;
-  protocol::VoltageCommand command;
-  command.enable = enable;
-  command.voltage = e_right_V;
-  command.brake = brake[0];
-  command.counter = right_counter_;
-  result.right_codec = protocol::encodeCommand(config_.right_node_id, command, right_frame);
-  command.voltage = e_left_V;
-  command.brake = brake[1];
-  command.counter = left_counter_;
-  result.left_codec = protocol::encodeCommand(config_.left_node_id, command, left_frame);
+  CanFrame frames[2];
+  const double E[2] = {e_right_V, e_left_V};
+  for (int i = 0; i < 2; ++i) {
+    protocol::VoltageCommand command;
+    command.enable = enable;
+    command.voltage = E[i];
+    command.brake = brake[i];
+    command.counter = channels_[i].command_counter;
+    const protocol::CodecStatus codec = protocol::encodeCommand(
+        static_cast<uint8_t>(channels_[i].state.node_id), command, frames[i]);
+    (i == 0 ? result.right_codec : result.left_codec) = codec;
+  }
   if (!result.encoded()) {
     ++status_.command_encode_errors;
     result.right = result.left = SendResult::failed;
     return result;
   }
   // Both frames in one system call: the controllers are woken once per period.
-  const CanFrame frames[2] = {right_frame, left_frame};
   SendResult sent[2];
   can_.sendBatch(frames, 2, sent);
-  result.right = countSent(right_counter_, sent[0]);
-  result.left = countSent(left_counter_, sent[1]);
+  result.right = countSent(channels_[0].command_counter, sent[0]);
+  result.left = countSent(channels_[1].command_counter, sent[1]);
   return result;
 }
 

@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "../support/guest_timeout.h"
 #include "diff_drive_can/can/socketcan.h"
 #include "diff_drive_can/core/model/robot_dynamics.h"
 #include "diff_drive_can/core/protocol/can_protocol.h"
@@ -25,9 +26,10 @@ using diff_drive_can::test::waitFor;
 
 namespace {
 
-constexpr double kSteadyStateTol = 0.02;  // relative, the 2 %
-constexpr double kUmlTimeout = 60.0;      // [s] generous: nodes start slowly inside UML
-constexpr double kCommandRate = 100.0;    // [Hz] WheelVoltages published by the test
+constexpr double kSteadyStateTol =
+    0.02;  // relative: the package's steady-state accuracy target (README)
+using diff_drive_can::test::kGuestTimeout;
+constexpr double kCommandRate = 100.0;  // [Hz] WheelVoltages published by the test
 
 struct Recorder {
   std::mutex mutex;
@@ -52,7 +54,7 @@ class CanBusTest : public ::testing::Test {
         "wheel_states", 100, [this](const WheelStates::ConstPtr& m) { recorder_.add(*m); });
     voltages_pub_ = nh_.advertise<WheelVoltages>("wheel_voltages", 10);
     spinner_.start();
-    ASSERT_TRUE(waitFor([&] { return !recorder_.copy().empty(); }, kUmlTimeout))
+    ASSERT_TRUE(waitFor([&] { return !recorder_.copy().empty(); }, kGuestTimeout))
         << "no wheel_states from can_driver (is motor_sim sending feedback on "
         << link_.interface << "?)";
   }
@@ -107,7 +109,7 @@ TEST_F(CanBusTest, ConstantVoltageReachesTheAnalyticSteadyStateAndStopsOnWatchdo
     return s.empty() ? 0.0 : (s.back().header.stamp - s.front().header.stamp).toSec();
   };
   const size_t first = recorder_.copy().size();
-  ASSERT_TRUE(waitFor([&] { return stamp_span() > 3.5; }, kUmlTimeout + 3.5));
+  ASSERT_TRUE(waitFor([&] { return stamp_span() > 3.5; }, kGuestTimeout + 3.5));
   const auto s = recorder_.copy();
   size_t i0 = first;
   while (i0 < s.size() && (s[i0].header.stamp - s[first].header.stamp).toSec() < 2.0) ++i0;
@@ -139,7 +141,7 @@ TEST_F(CanBusTest, ConstantVoltageReachesTheAnalyticSteadyStateAndStopsOnWatchdo
         return (v.back().right.status & protocol::kStatusWatchdog) &&
                (v.back().left.status & protocol::kStatusWatchdog);
       },
-      kUmlTimeout));
+      kGuestTimeout));
   const double braked_after = ros::WallTime::now().toSec() - stop_wall;
   EXPECT_GE(braked_after, watchdog_timeout_);
   // Braking (E = 0) stops the wheels: speeds decay to ~0 within 12 time constants.
@@ -148,7 +150,7 @@ TEST_F(CanBusTest, ConstantVoltageReachesTheAnalyticSteadyStateAndStopsOnWatchdo
         const auto v = recorder_.copy();
         return std::abs(v.back().right.velocity) < 0.05 && std::abs(v.back().left.velocity) < 0.05;
       },
-      kUmlTimeout));
+      kGuestTimeout));
 }
 
 TEST_F(CanBusTest, FramesOnTheBusHaveTheDocumentedIdsAndRates) {

@@ -21,6 +21,7 @@
 #include <mutex>
 #include <thread>
 
+#include "../support/guest_timeout.h"
 #include "rostest_helpers.h"
 
 using diff_drive_can::test::Latest;
@@ -31,8 +32,8 @@ using diff_drive_can::test::waitFor;
 
 namespace {
 
-constexpr double kUmlTimeout = 60.0;    // [s] deadlines for conditions (UML is slow), not physics
-constexpr double kTwistTol = 0.02;      // relative, steady-state twist (issue: 2 %)
+using diff_drive_can::test::kGuestTimeout;
+constexpr double kTwistTol = 0.02;      // relative, steady-state twist: the accuracy target
 constexpr double kSquarePosTol = 0.01;  // [m] odometry vs ground truth after the 1 m square
 constexpr double kSquareYawTol = 1.0 * M_PI / 180.0;  // [rad]
 
@@ -51,10 +52,10 @@ class DriveTest : public ::testing::Test {
     spinner_.start();
     startPublisher();
     ASSERT_TRUE(
-        waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kUmlTimeout))
+        waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kGuestTimeout))
         << "odom " << odom_.n() << ", ground_truth " << truth_.n() << ", controller_state "
         << state_.n();
-    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout))
         << "controllers never online";
     stopAndWait();
   }
@@ -106,7 +107,7 @@ class DriveTest : public ::testing::Test {
           if (rest_since.isZero()) rest_since = m.header.stamp;
           return (m.header.stamp - rest_since).toSec() >= kRestSpan;
         },
-        kUmlTimeout))
+        kGuestTimeout))
         << "robot does not come to rest";
   }
 
@@ -128,10 +129,10 @@ TEST_F(DriveTest, NanCommandKeepsTheRobotStoppedAndTheNodeAlive) {
   const Pose2 before = poseOf(truth_.get());
   command(std::nan(""), 0.5);
   const uint64_t n0 = state_.n();
-  ASSERT_TRUE(waitFor([&] { return state_.n() > n0 + 100; }, kUmlTimeout));  // ≥ 1 s of periods
+  ASSERT_TRUE(waitFor([&] { return state_.n() > n0 + 100; }, kGuestTimeout));  // ≥ 1 s of periods
   command(0.1, std::numeric_limits<double>::infinity());
   const uint64_t n1 = state_.n();
-  ASSERT_TRUE(waitFor([&] { return state_.n() > n1 + 100; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.n() > n1 + 100; }, kGuestTimeout));
   const Pose2 after = poseOf(truth_.get());
   EXPECT_NEAR(std::hypot(after.x - before.x, after.y - before.y), 0.0, 1e-4);
   EXPECT_NEAR(after.th - before.th, 0.0, 1e-4);
@@ -139,7 +140,7 @@ TEST_F(DriveTest, NanCommandKeepsTheRobotStoppedAndTheNodeAlive) {
   EXPECT_EQ(state_.get().angular_ref, 0.0);
   // The node still obeys a valid command afterwards.
   command(0.2, 0.0);
-  EXPECT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.1; }, kUmlTimeout));
+  EXPECT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.1; }, kGuestTimeout));
   stopAndWait();
 }
 
@@ -153,7 +154,7 @@ TEST_F(DriveTest, WheelSetpointsAreT_WVTimesVForTheUrdfGeometry) {
         const auto s = state_.get();
         return s.linear_ref == 0.3 && s.angular_ref == 0.5;
       },
-      kUmlTimeout));
+      kGuestTimeout));
   const auto s = state_.get();
   EXPECT_NEAR(s.right_speed_ref, 7.5, 1e-9);
   EXPECT_NEAR(s.left_speed_ref, 4.5, 1e-9);
@@ -171,13 +172,13 @@ TEST_F(DriveTest, ConstantTwistReachesSteadyStateAndOdometryMatches) {
         return std::abs(t.linear.x - v) < kTwistTol * v / 4 &&
                std::abs(t.angular.z - w) < kTwistTol * std::abs(w) / 4;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << truth_.get().twist.twist.linear.x << " " << truth_.get().twist.twist.angular.z;
   // Mean odometry twist over 1 s of encoder samples against the mean true twist.
   odom_.record(true);
   truth_.record(true);
   const uint64_t n = odom_.n();
-  ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 100; }, kUmlTimeout));  // ≈ 1 s at 100 Hz
+  ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 100; }, kGuestTimeout));  // ≈ 1 s at 100 Hz
   double v_odom = 0, w_odom = 0, v_truth = 0, w_truth = 0;
   const auto od = odom_.recorded(), tr = truth_.recorded();
   for (const auto& o : od) {
@@ -243,7 +244,7 @@ TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
         ref.push_back(*o);
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  ASSERT_TRUE(waitFor([&] { return out_sub.getNumPublishers() > 0; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return out_sub.getNumPublishers() > 0; }, kGuestTimeout));
   truth_.record(true);
   command(0.5, 0.0);
   // Until the robot is at the command and the limited command has arrived at it (the ROS
@@ -254,7 +255,7 @@ TEST_F(DriveTest, StepCommandNeverExceedsTheAccelerationLimit) {
         return truth_.get().twist.twist.linear.x > 0.49 && !ref.empty() &&
                std::abs(ref.back().twist.linear.x - 0.5) < 1e-9;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << "the limited command never reached the step's 0.5 m/s";
   const auto h = truth_.recorded();
   truth_.record(false);
@@ -279,20 +280,20 @@ TEST_F(DriveTest, NoCmdVelForTheTimeoutStopsTheRobot) {
   double timeout = 0;
   ASSERT_TRUE(ros::NodeHandle("base_controller").getParam("cmd_vel_timeout", timeout));
   command(0.3, 0.0);
-  ASSERT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.29; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return truth_.get().twist.twist.linear.x > 0.29; }, kGuestTimeout));
   command(0, 0, false);  // silence, not a zero command
   const ros::WallTime silent = ros::WallTime::now();
-  ASSERT_TRUE(waitFor([&] { return state_.get().cmd_vel_timed_out; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().cmd_vel_timed_out; }, kGuestTimeout));
   EXPECT_GE((ros::WallTime::now() - silent).toSec(), timeout - 0.05);
   ASSERT_TRUE(
-      waitFor([&] { return std::abs(truth_.get().twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
+      waitFor([&] { return std::abs(truth_.get().twist.twist.linear.x) < 1e-3; }, kGuestTimeout));
   // At standstill after the timeout the voltage is zero.
   ASSERT_TRUE(waitFor(
       [&] {
         const auto s = state_.get();
         return s.right_voltage == 0.0 && s.left_voltage == 0.0;
       },
-      kUmlTimeout));
+      kGuestTimeout));
 }
 
 TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
@@ -303,12 +304,12 @@ TEST_F(DriveTest, OdometryTfCarriesTheOdometryStamp) {
         }
       });
   command(0.2, 0.3);
-  ASSERT_TRUE(waitFor([&] { return tf_.n() > 50; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return tf_.n() > 50; }, kGuestTimeout));
   // Every odom message has a tf with the same stamp and pose, never two tf with one stamp.
   tf_.record(true);
   odom_.record(true);
   const uint64_t n = tf_.n();
-  ASSERT_TRUE(waitFor([&] { return tf_.n() > n + 50; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return tf_.n() > n + 50; }, kGuestTimeout));
   const auto tfs = tf_.recorded();
   const auto odoms = odom_.recorded();
   tf_.record(false);
@@ -347,7 +348,7 @@ TEST_F(DriveTest, OneMetreSquareOdometryMatchesGroundTruth) {
           command(std::clamp(1.5 * left, 0.02, 0.4), -2.0 * p.y - 1.0 * p.th);
           return false;
         },
-        kUmlTimeout));
+        kGuestTimeout));
     stopAndWait();
     const Pose2 corner = poseOf(odom_.get());
     const Pose2 truth_corner = relative(truth0, poseOf(truth_.get()));
@@ -361,7 +362,7 @@ TEST_F(DriveTest, OneMetreSquareOdometryMatchesGroundTruth) {
           command(0, std::clamp(2.0 * left, 0.05, 1.5));
           return false;
         },
-        kUmlTimeout));
+        kGuestTimeout));
     stopAndWait();
   }
   // Both poses relative to where the square started: odometry must match the ground truth.
@@ -379,13 +380,13 @@ TEST_F(DriveTest, OneMetreSquareOdometryMatchesGroundTruth) {
 
 TEST_F(DriveTest, ResetOdometryZeroesThePose) {
   command(0.2, 0.0);
-  ASSERT_TRUE(waitFor([&] { return std::abs(poseOf(odom_.get()).x) > 0.05; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return std::abs(poseOf(odom_.get()).x) > 0.05; }, kGuestTimeout));
   stopAndWait();
   std_srvs::Empty srv;
-  ASSERT_TRUE(ros::service::waitForService("reset_odometry", ros::Duration(kUmlTimeout)));
+  ASSERT_TRUE(ros::service::waitForService("reset_odometry", ros::Duration(kGuestTimeout)));
   ASSERT_TRUE(ros::service::call("reset_odometry", srv));
   const uint64_t n = odom_.n();
-  ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kGuestTimeout));
   // The robot rests, but its encoders may still flip by a tick: one tick is
   // r/(2048·20/2π) = 0.05/6519 = 7.7e-6 m at a wheel, 2·7.7e-6/0.3 = 5.1e-5 rad of heading.
   constexpr double kTwoTicks = 2 * 7.7e-6, kTwoTicksHeading = 2 * 5.1e-5;
@@ -464,9 +465,9 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
       "cmd_vel_out", 1000, [&](const geometry_msgs::TwistStamped::ConstPtr& m) { out.set(*m); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ASSERT_TRUE(
-      ros::service::waitForService("base_controller/set_parameters", ros::Duration(kUmlTimeout)));
+      ros::service::waitForService("base_controller/set_parameters", ros::Duration(kGuestTimeout)));
   ASSERT_TRUE(
-      waitFor([&] { return log_sub.getNumPublishers() >= rosoutPublishers(); }, kUmlTimeout))
+      waitFor([&] { return log_sub.getNumPublishers() >= rosoutPublishers(); }, kGuestTimeout))
       << log_sub.getNumPublishers() << " of " << rosoutPublishers() << " /rosout publishers";
   diff_drive_can::BaseControllerConfig c;
   ASSERT_TRUE(reconfigure({}, c));  // an empty set: the values in effect, the start-up's
@@ -480,15 +481,16 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   // and the speed could not settle while the machine is loaded.
   ASSERT_TRUE(reconfigure({{"cmd_vel_timeout", 0.0}}, c));
   EXPECT_EQ(c.cmd_vel_timeout, 0.0);
-  ASSERT_TRUE(waitFor(
-      [&] { return logged("reconfigured from", "cmd_vel_timeout = 0").size() == 1; }, kUmlTimeout));
+  ASSERT_TRUE(
+      waitFor([&] { return logged("reconfigured from", "cmd_vel_timeout = 0").size() == 1; },
+              kGuestTimeout));
 
   // Driving at 0.5 m/s under the 0.6 m/s limit: the limited command is the command.
   command(v_cmd, 0.0);
-  ASSERT_TRUE(waitFor([&] { return out.get().twist.linear.x == v_cmd; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return out.get().twist.linear.x == v_cmd; }, kGuestTimeout));
   ASSERT_TRUE(waitFor(
       [&] { return std::abs(truth_.get().twist.twist.linear.x - v_cmd) < kTwistTol * v_cmd; },
-      kUmlTimeout));
+      kGuestTimeout));
 
   // The limit to 0.3 m/s and kp to 1: echoed as accepted, and logged once. The log's stamp
   // is when the node published the set to its loop (the answer reaches this test much later
@@ -500,15 +502,15 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   EXPECT_EQ(c.linear_x_min_velocity, -v_new);
   EXPECT_EQ(c.kp, kp_new);
   const std::string kAcceptedLine = "linear_x_max_velocity = 0.3, ";
-  ASSERT_TRUE(
-      waitFor([&] { return logged("reconfigured from", kAcceptedLine).size() == 1; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return logged("reconfigured from", kAcceptedLine).size() == 1; },
+                      kGuestTimeout));
   const ros::Time accepted = logged("reconfigured from", kAcceptedLine).front().header.stamp;
   // cmd_vel_out: the periods stamped after that. The stamp is a period's start and the loop
   // takes a new set just after it, so the first of them may show the old limit, the second
   // must show the new one: the reference leaves 0.5 m/s, falling at a_max·dt per period
   // (0.008 m/s at 100 Hz), never jumping to 0.3.
   ASSERT_TRUE(
-      waitFor([&] { return std::abs(out.get().twist.linear.x - v_new) < 1e-9; }, kUmlTimeout));
+      waitFor([&] { return std::abs(out.get().twist.linear.x - v_new) < 1e-9; }, kGuestTimeout));
   const auto recorded = out.recorded();
   out.record(false);
   std::vector<geometry_msgs::TwistStamped> after;
@@ -554,7 +556,7 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
           worst = std::max(worst, e);
           return (m.header.stamp - since).toSec() >= kSettleSpan;
         },
-        kUmlTimeout);
+        kGuestTimeout);
     RecordProperty(name, std::to_string(100.0 * worst / v));  // [%] the settled span's worst
     return ok;
   };
@@ -574,7 +576,7 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
         return logged("refused", "linear_x_min_velocity = 0.5 must be <= 0").size() == 1 &&
                logged("refused", "kp = nan must be finite").size() == 1;
       },
-      kUmlTimeout));
+      kGuestTimeout));
   EXPECT_EQ(logged("reconfigured from", "").size(), 2u);  // the timeout and the limit only
   ASSERT_TRUE(reconfigure({}, c));  // and what the node serves afterwards is the same
   EXPECT_EQ(c.linear_x_max_velocity, v_new);
@@ -582,7 +584,7 @@ TEST_F(DriveTest, ReconfiguredLimitAndGainFollowWithinTwoPeriodsAndInvalidSetsAr
   // The loop still runs at the old values: the limited command stays 0.3 (not 0.1) for 50
   // periods and the robot keeps its speed.
   const uint64_t n = out.n();
-  ASSERT_TRUE(waitFor([&] { return out.n() > n + 50; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return out.n() > n + 50; }, kGuestTimeout));
   EXPECT_NEAR(out.get().twist.linear.x, v_new, kRoundingTol);
   EXPECT_TRUE(settlesAt(v_new, "settle_error_percent_after_refusals"))
       << truth_.get().twist.twist.linear.x;

@@ -1,4 +1,4 @@
-// Rostest on vcan: the faults of issue 12 injected on the real bus while the simulated robot
+// Rostest on vcan: the faults of doc/faults.md injected on the real bus while the simulated robot
 // drives at 0.3 m/s (fault_sim.launch: sim.launch with the package's CAN timeouts), each
 // asserting what a user sees: the pose against motor_sim's ground truth, no jump in /odom, the
 // level and message in /diagnostics and the frames the base puts on the bus. One fault per
@@ -35,6 +35,8 @@
 #include <thread>
 #include <vector>
 
+#include "../support/guest_timeout.h"
+#include "../support/vcan_peer.h"
 #include "diff_drive_can/core/protocol/can_protocol.h"
 #include "rostest_helpers.h"
 
@@ -50,13 +52,13 @@ namespace protocol = diff_drive_can::protocol;
 namespace {
 
 constexpr char kIface[] = "vcan0";
-constexpr double kUmlTimeout = 60.0;  // [s] deadlines for conditions (UML is slow), not physics
-constexpr double kSpeed = 0.3;        // [m/s] the drive speed of every scenario (issue 12)
+using diff_drive_can::test::kGuestTimeout;
+constexpr double kSpeed = 0.3;  // [m/s] the drive speed of every scenario
 /// [m] the largest difference between a step of /odom (consecutive messages) and the robot's
 /// true motion between the same two stamps: a receive stamp that is late by a guest stall of
-/// 30 ms puts 0.3 m/s · 0.03 s = 9 mm on one step. The faults of issue 12 made jumps of 6.5 cm
-/// to 0.62 m. A step across a gap (the pose held, then the gap integrated whole) is motion
-/// and matches the truth.
+/// 30 ms puts 0.3 m/s · 0.03 s = 9 mm on one step. Before the plausibility checks, these faults
+/// made jumps of 6.5 cm to 0.62 m. A step across a gap (the pose held, then the gap integrated
+/// whole) is motion and matches the truth.
 constexpr double kMaxOdomStep = 0.015;
 constexpr uint8_t kRight = 1, kLeft = 2;  // node ids (config/can.yaml)
 
@@ -64,37 +66,19 @@ constexpr uint8_t kRight = 1, kLeft = 2;  // node ids (config/can.yaml)
 /// controllers' feedback) into a history, and writes any frame, error frames too.
 class Bus {
  public:
-  Bus() {
-    fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-    sockaddr_can address{};
-    address.can_family = AF_CAN;
-    address.can_ifindex = static_cast<int>(if_nametoindex(kIface));
-    if (fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-    if (fd_ >= 0) reader_ = std::thread([this] { read(); });
+  Bus() : peer_(kIface) {
+    if (peer_.ok()) reader_ = std::thread([this] { read(); });
   }
   ~Bus() {
     running_ = false;
     if (reader_.joinable()) reader_.join();
-    if (fd_ >= 0) ::close(fd_);
   }
-  bool ok() const { return fd_ >= 0; }
+  bool ok() const { return peer_.ok(); }
 
   bool write(uint32_t can_id, const uint8_t* data, uint8_t len) {
-    can_frame f{};
-    f.can_id = can_id;
-    f.len = len;
-    std::memcpy(f.data, data, len);
-    for (int attempt = 0; attempt < 100; ++attempt) {  // ENOBUFS: the queue is full, retry
-      if (::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f)) return true;
-      if (errno != ENOBUFS && errno != EAGAIN) return false;
-      ::usleep(200);
-    }
-    return false;
+    return peer_.write(can_id, data, len);
   }
-  bool write(const CanFrame& f) { return write(f.id, f.data.data(), f.dlc); }
+  bool write(const CanFrame& f) { return peer_.write(f); }
 
   struct Seen {
     can_frame frame;
@@ -137,15 +121,15 @@ class Bus {
  private:
   void read() {
     while (running_) {
-      pollfd p{fd_, POLLIN, 0};
+      pollfd p{peer_.fd(), POLLIN, 0};
       if (poll(&p, 1, 20) <= 0) continue;
       can_frame f{};
-      if (::read(fd_, &f, sizeof f) != static_cast<ssize_t>(sizeof f)) continue;
+      if (::read(peer_.fd(), &f, sizeof f) != static_cast<ssize_t>(sizeof f)) continue;
       std::lock_guard<std::mutex> l(mutex_);
       if (seen_.size() < 200000) seen_.push_back({f, ros::WallTime::now()});
     }
   }
-  int fd_ = -1;
+  diff_drive_can::test::VcanPeer peer_;
   std::atomic<bool> running_{true};
   std::thread reader_;
   std::mutex mutex_;
@@ -202,7 +186,7 @@ bool timedFault(Bus& bus, const std::string& tool, const std::vector<std::string
         const auto t = bus.times(watch_id);
         return !t.empty() && t.back() > undone;
       },
-      kUmlTimeout);
+      kGuestTimeout);
   const auto t = bus.times(watch_id);
   measured = 0.0;
   for (size_t i = 1; i < t.size(); ++i) measured = std::max(measured, (t[i] - t[i - 1]).toSec());
@@ -258,10 +242,10 @@ class FaultTest : public ::testing::Test {
     });
     ASSERT_TRUE(bus_.ok()) << "no raw CAN socket on " << kIface;
     ASSERT_TRUE(
-        waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kUmlTimeout))
+        waitFor([&] { return odom_.n() > 0 && truth_.n() > 0 && state_.n() > 0; }, kGuestTimeout))
         << "odom " << odom_.n() << ", ground_truth " << truth_.n() << ", controller_state "
         << state_.n();
-    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+    ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout))
         << "controllers never online";
     odom0_ = poseOf(odom_.get());
     truth0_ = poseOf(truth_.get());
@@ -275,7 +259,7 @@ class FaultTest : public ::testing::Test {
   void driveToSpeed() {
     v_ = kSpeed;
     ASSERT_TRUE(
-        waitFor([&] { return relative(truth0_, poseOf(truth_.get())).x > 0.15; }, kUmlTimeout))
+        waitFor([&] { return relative(truth0_, poseOf(truth_.get())).x > 0.15; }, kGuestTimeout))
         << "the robot does not drive";
   }
   /// Keeps driving until the robot has rolled `metres` more on ground truth.
@@ -286,7 +270,7 @@ class FaultTest : public ::testing::Test {
           const Pose2 p = poseOf(truth_.get());
           return std::hypot(p.x - from.x, p.y - from.y) > metres;
         },
-        kUmlTimeout))
+        kGuestTimeout))
         << "the robot does not drive on";
   }
   /// Commands 0 and waits for rest: ground truth below 1 mm/s for 0.5 s of its stamps.
@@ -307,11 +291,11 @@ class FaultTest : public ::testing::Test {
           if (rest_since.isZero()) rest_since = m.header.stamp;
           return (m.header.stamp - rest_since).toSec() >= 0.5;
         },
-        kUmlTimeout))
+        kGuestTimeout))
         << "robot does not come to rest";
     // Odometry publishes from the feedback, which keeps coming at rest: let it catch up.
     const uint64_t n = odom_.n();
-    ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kUmlTimeout));
+    ASSERT_TRUE(waitFor([&] { return odom_.n() > n + 5; }, kGuestTimeout));
   }
   /// Odometry against ground truth since SetUp: the error of position [m] and heading [rad].
   void poseError(double& position, double& heading) {
@@ -412,7 +396,7 @@ class FaultTest : public ::testing::Test {
 
 }  // namespace
 
-// Issue 12, row 1: one controller silent for 0.6 s while driving straight (the other keeps
+// doc/faults.md, row 1: one controller silent for 0.6 s while driving straight (the other keeps
 // reporting) left odometry 0.53 m / 32° off. Now: the base brakes both (on_controller_loss:
 // brake), odometry holds the pose while the left wheel is missing and integrates the gap from
 // its absolute ticks when it is back. Target: within 2 cm / 1° of ground truth.
@@ -424,7 +408,7 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   ASSERT_TRUE(silenceController(bus_, kLeft, 0.6, silence))
       << "cannot drop the left controller's frames";
   std::fprintf(stderr, "fault_node: the left controller was silent for %.3f s\n", silence);
-  // The fault is the one the test claims: at least the issue's 0.6 s (less 50 ms of the
+  // The fault is the one the test claims: at least the scenario's 0.6 s (less 50 ms of the
   // injection's batch timing), and not a different, much longer one. The upper bound allows for
   // guest stalls around the drop's removal (measured 0.801 s and 0.998 s in the guest); a longer
   // silence is a harder fault for the 2 cm / 1° target below, not an easier one.
@@ -442,10 +426,10 @@ TEST_F(FaultTest, OneControllerSilentForAWhileKeepsThePose) {
   EXPECT_GT(braked(right), 0) << "the right controller (online) was not braked";
   EXPECT_GT(braked(left), 0) << "the silent left controller was not braked";
   EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("Motor controllers", 2, "offline"); },
-                      kUmlTimeout))
+                      kGuestTimeout))
       << "no ERROR 'offline' in /diagnostics";
   // Back online: driving again.
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout));
   driveFurther(0.1);
   stopAndExpectNothingLost(0.02);
 }
@@ -475,14 +459,14 @@ TEST_F(FaultTest, SilentTransmitterWithAPausedCounterNeverSpinsOut) {
   seconds.data = 0.6;
   silence.publish(seconds);
   // The base sees the left controller go offline, and back.
-  ASSERT_TRUE(waitFor([&] { return !state_.get().enable; }, kUmlTimeout)) << "never offline";
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout)) << "never back";
+  ASSERT_TRUE(waitFor([&] { return !state_.get().enable; }, kGuestTimeout)) << "never offline";
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout)) << "never back";
   ros::WallDuration(1.0).sleep();  // 1 s more of the command
   v_ = 0.0;
   const ros::Time stopped = ros::Time::now();
   ASSERT_TRUE(
       waitFor([&] { return truth_.n() > 0 && (truth_.get().header.stamp - stopped).toSec() > 2.0; },
-              kUmlTimeout));
+              kGuestTimeout));
   double worst = 0.0;
   size_t periods = 0;
   for (const diff_drive_can::ControllerState& c : state_.recorded()) {
@@ -534,12 +518,12 @@ TEST_F(FaultTest, InterfaceDownForTwoSecondsLosesNoMotion) {
   std::fprintf(stderr, "fault_node: no feedback on the bus for %.3f s\n", outage);
   EXPECT_GT(outage, 1.95);
   EXPECT_LT(outage, 2.3);
-  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("CAN link", 2); }, kUmlTimeout))
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("CAN link", 2); }, kGuestTimeout))
       << "no ERROR of the CAN link in /diagnostics";
-  EXPECT_TRUE(
-      waitFor([&] { return diagnostics_.sawLevel("CAN link", 1, "recovered after"); }, kUmlTimeout))
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("CAN link", 1, "recovered after"); },
+                      kGuestTimeout))
       << "no WARN 'recovered after' of the CAN link";
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout));
   driveFurther(0.1);
   stopAndExpectNothingLost(0.01);
 }
@@ -549,7 +533,7 @@ TEST_F(FaultTest, InterfaceDownForTwoSecondsLosesNoMotion) {
 TEST_F(FaultTest, ForgedTickJumpIsRejectedAndCounted) {
   driveToSpeed();
   protocol::EncoderFeedback fb;
-  ASSERT_TRUE(waitFor([&] { return latestFeedback(kRight, fb); }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return latestFeedback(kRight, fb); }, kGuestTimeout));
   fb.ticks += 1000000;
   fb.counter = static_cast<uint8_t>(fb.counter + 1);
   CanFrame forged;
@@ -562,7 +546,7 @@ TEST_F(FaultTest, ForgedTickJumpIsRejectedAndCounted) {
         const std::string n = diagnostics_.value("Motor controllers", "right rejected samples");
         return !n.empty() && std::stoul(n) >= 1;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << "the forged frame is not counted as rejected";
   driveFurther(0.1);
   stopAndExpectNothingLost(0.01);
@@ -576,7 +560,7 @@ TEST_F(FaultTest, ReplayedFeedbackIsRejected) {
   can_frame old;
   ASSERT_TRUE(waitFor(
       [&] { return bus_.latest(protocol::frameId(protocol::FrameType::feedback, kRight), old); },
-      kUmlTimeout));
+      kGuestTimeout));
   driveFurther(0.15);  // 0.5 s at 0.3 m/s
   diagnostics_.clear();
   state_.record(true);
@@ -586,7 +570,7 @@ TEST_F(FaultTest, ReplayedFeedbackIsRejected) {
         const std::string n = diagnostics_.value("Motor controllers", "right rejected samples");
         return !n.empty() && std::stoul(n) >= 5;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << "the replayed frames are not all rejected";
   driveFurther(0.1);
   const auto states = state_.recorded();
@@ -623,9 +607,9 @@ TEST_F(FaultTest, RandomFramesOnTheFeedbackIdsAreRejected) {
         const std::string l = diagnostics_.value("Motor controllers", "left rejected samples");
         return !r.empty() && !l.empty() && std::stoul(r) + std::stoul(l) >= 100;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << "random frames are not counted as rejected";
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout));
   driveFurther(0.1);
   stopAndExpectNothingLost(0.01);
 }
@@ -661,7 +645,7 @@ TEST_F(FaultTest, ForeignCommandsAreABusConflict) {
   std::fprintf(stderr, "fault_node: %ld of %zu left commands braked during the conflict\n", braked,
                left.size());
   EXPECT_GT(braked, static_cast<long>(left.size() / 2));
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout))
       << "the base does not resume once the bus is clean";
   driveFurther(0.05);
 }
@@ -674,12 +658,12 @@ TEST_F(FaultTest, BusOffIsAnOutageAndItsRecoveryIsReported) {
   diagnostics_.clear();
   uint8_t data[CAN_ERR_DLC] = {};
   ASSERT_TRUE(bus_.write(CAN_ERR_FLAG | CAN_ERR_BUSOFF, data, CAN_ERR_DLC));
-  EXPECT_TRUE(
-      waitFor([&] { return diagnostics_.sawLevel("CAN link", 1, "recovered after"); }, kUmlTimeout))
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("CAN link", 1, "recovered after"); },
+                      kGuestTimeout))
       << "no WARN 'recovered after' of the CAN link";
-  EXPECT_TRUE(
-      waitFor([&] { return diagnostics_.value("CAN link", "bus-off count") == "1"; }, kUmlTimeout));
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout));
+  EXPECT_TRUE(waitFor([&] { return diagnostics_.value("CAN link", "bus-off count") == "1"; },
+                      kGuestTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout));
   driveFurther(0.05);
   stopAndWait();
   double position = 0, heading = 0;
@@ -699,7 +683,7 @@ TEST_F(FaultTest, MalformedFeedbackIsCountedInDiagnostics) {
         const std::string n = diagnostics_.value("Motor controllers", "right malformed frames");
         return !n.empty() && std::stoul(n) >= 10;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << "the malformed frames are not counted";
   EXPECT_TRUE(state_.get().enable);  // nothing else happened
 }
@@ -738,12 +722,12 @@ TEST_F(FaultTest, ControllerRestartIsABaselineWithoutAJump) {
   // After pkill returns, not before: in user-mode-linux it takes seconds to scan /proc, and
   // the controllers keep sending until the signal lands.
   const ros::Time killed = ros::Time::now();
-  EXPECT_TRUE(waitFor([&] { return !state_.get().enable; }, kUmlTimeout))
+  EXPECT_TRUE(waitFor([&] { return !state_.get().enable; }, kGuestTimeout))
       << "the base does not notice the dead controllers";
   const ros::Time restarted = ros::Time::now();  // not before: the base saw it dead
   EXPECT_TRUE(waitFor([&] { return diagnostics_.sawLevel("Motor controllers", 2, "offline"); },
-                      kUmlTimeout));
-  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kUmlTimeout))
+                      kGuestTimeout));
+  ASSERT_TRUE(waitFor([&] { return state_.get().enable; }, kGuestTimeout))
       << "the base does not resume after motor_sim's restart";
   const Pose2 restart = poseOf(odom_.get());
   ASSERT_TRUE(waitFor(
@@ -751,7 +735,7 @@ TEST_F(FaultTest, ControllerRestartIsABaselineWithoutAJump) {
         const Pose2 p = poseOf(odom_.get());
         return std::hypot(p.x - restart.x, p.y - restart.y) > 0.05;
       },
-      kUmlTimeout))
+      kGuestTimeout))
       << "odometry does not follow the restarted controllers";
   const std::string baselines = diagnostics_.value("Motor controllers", "right baselines");
   std::fprintf(stderr, "fault_node: right baselines %s\n", baselines.c_str());

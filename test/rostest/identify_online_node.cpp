@@ -17,6 +17,7 @@
 #include <string>
 #include <thread>
 
+#include "../support/guest_timeout.h"
 #include "diff_drive_can/core/identification/excitation.h"
 #include "rostest_helpers.h"
 
@@ -27,7 +28,7 @@ using diff_drive_can::test::waitFor;
 
 namespace {
 
-constexpr double kUmlTimeout = 60.0;  // [s] deadlines for the nodes to come up (UML is slow)
+using diff_drive_can::test::kGuestTimeout;
 // [s] for the verdict: min_updates rows at the 30 rows/s a stalling guest still delivers (of
 // motor_sim's 100 Hz here), plus a window's start-up; deadlines, not physics.
 constexpr double kVerdictSlack = 60.0;
@@ -109,7 +110,7 @@ class IdentifyOnlineTest : public ::testing::Test {
     spinner_.start();
     diagnostic_msgs::DiagnosticStatus s;
     ASSERT_TRUE(waitFor([&] { return parameters_.n() > 0 && diagnostics_.latest(kStatus, s); },
-                        kUmlTimeout))
+                        kGuestTimeout))
         << "identify_online publishes nothing";
     excite();
   }
@@ -204,7 +205,7 @@ TEST_F(IdentifyOnlineTest, TheTrueModelMatches) {
   EXPECT_FALSE(diagnostics_.sawLevel(kStatus, kWarn)) << s.message;
   diagnostics_.clear();
   ASSERT_TRUE(
-      waitFor([&] { return diagnostics_.count(kStatus) >= kStatusesAfterVerdict; }, kUmlTimeout));
+      waitFor([&] { return diagnostics_.count(kStatus) >= kStatusesAfterVerdict; }, kGuestTimeout));
   diagnostics_.latest(kStatus, s);
   EXPECT_FALSE(diagnostics_.sawLevel(kStatus, kWarn)) << s.message;
   EXPECT_NE(s.level, kWarn) << s.message;

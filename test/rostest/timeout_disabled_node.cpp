@@ -9,12 +9,13 @@
 #include <cmath>
 #include <mutex>
 
+#include "../support/guest_timeout.h"
 #include "rostest_helpers.h"
 
 using diff_drive_can::test::waitFor;
 
 namespace {
-constexpr double kUmlTimeout = 90.0;  // [s] condition deadlines sized for user-mode-linux
+using diff_drive_can::test::kGuestTimeout;
 }
 
 TEST(TimeoutDisabled, LastCommandHoldsWhenCmdVelFallsSilent) {
@@ -40,14 +41,14 @@ TEST(TimeoutDisabled, LastCommandHoldsWhenCmdVelFallsSilent) {
   ros::Publisher cmd = nh.advertise<geometry_msgs::Twist>("cmd_vel", 10, true);  // latched
   ASSERT_TRUE(
       waitFor([&] { return !get(odom).header.frame_id.empty() && cmd.getNumSubscribers() > 0; },
-              kUmlTimeout));
+              kGuestTimeout));
   EXPECT_EQ(get(odom).header.frame_id, "odom");
   EXPECT_EQ(get(odom).child_frame_id, "base_footprint");
 
   geometry_msgs::Twist t;
   t.linear.x = 0.2;
   cmd.publish(t);  // one message, then silence
-  ASSERT_TRUE(waitFor([&] { return get(truth).twist.twist.linear.x > 0.19; }, kUmlTimeout));
+  ASSERT_TRUE(waitFor([&] { return get(truth).twist.twist.linear.x > 0.19; }, kGuestTimeout));
   // 2 s of silence is four times the default timeout: the robot still drives at 0.2 m/s.
   const ros::WallTime silent = ros::WallTime::now();
   ASSERT_FALSE(waitFor([&] { return get(truth).twist.twist.linear.x < 0.15; }, 2.0))
@@ -55,7 +56,7 @@ TEST(TimeoutDisabled, LastCommandHoldsWhenCmdVelFallsSilent) {
   t.linear.x = 0.0;
   cmd.publish(t);
   EXPECT_TRUE(
-      waitFor([&] { return std::abs(get(truth).twist.twist.linear.x) < 1e-3; }, kUmlTimeout));
+      waitFor([&] { return std::abs(get(truth).twist.twist.linear.x) < 1e-3; }, kGuestTimeout));
 }
 
 int main(int argc, char** argv) {

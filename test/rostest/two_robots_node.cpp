@@ -9,15 +9,16 @@
 #include <cmath>
 #include <mutex>
 
+#include "../support/guest_timeout.h"
 #include "rostest_helpers.h"
 
 using diff_drive_can::test::waitFor;
 
 namespace {
 
-constexpr double kUmlTimeout = 90.0;  // [s] condition deadlines sized for user-mode-linux
-constexpr double kStillTol = 1e-4;    // [m] a robot that was not commanded does not move
-constexpr double kOdomTol = 0.01;     // [m] odometry vs its own ground truth
+using diff_drive_can::test::kGuestTimeout;
+constexpr double kStillTol = 1e-4;  // [m] a robot that was not commanded does not move
+constexpr double kOdomTol = 0.01;   // [m] odometry vs its own ground truth
 
 struct Robot {
   std::string ns;
@@ -78,7 +79,7 @@ TEST(TwoRobots, CommandingOneRobotNeverMovesTheOther) {
         return !r1.getOdom().header.frame_id.empty() && !r2.getOdom().header.frame_id.empty() &&
                !r1.getTruth().header.frame_id.empty() && !r2.getTruth().header.frame_id.empty();
       },
-      kUmlTimeout));
+      kGuestTimeout));
   EXPECT_EQ(r1.getOdom().header.frame_id, "robot1/odom");
   EXPECT_EQ(r1.getOdom().child_frame_id, "robot1/base_footprint");
   EXPECT_EQ(r2.getOdom().header.frame_id, "robot2/odom");

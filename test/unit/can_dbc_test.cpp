@@ -241,7 +241,7 @@ const std::vector<Binding>& bindings() {
          Heartbeat hb;
          // Via int, so that −1 becomes 255 (defined) and is refused as out_of_range.
          const int state = static_cast<int>(v.at("State"));
-         hb.state = static_cast<ControllerState>(static_cast<uint8_t>(state));
+         hb.state = static_cast<HeartbeatState>(static_cast<uint8_t>(state));
          hb.errors = bitsFrom(v, "Latched");
          hb.supply_voltage = v.at("SupplyVoltage");
          return encodeHeartbeat(node, hb, f);
@@ -454,7 +454,7 @@ TEST(CanDbc, StateValueTableNamesTheControllerStates) {
     // 0 boot, 1 disabled, 2 enabled, 3 fault — exactly the enum and its toString.
     ASSERT_EQ(it->second.size(), 4u);
     for (const auto& [value, label] : it->second) {
-      EXPECT_EQ(label, toString(static_cast<ControllerState>(value))) << value;
+      EXPECT_EQ(label, toString(static_cast<HeartbeatState>(value))) << value;
     }
   }
   for (uint32_t id : {0x201u, 0x202u}) {

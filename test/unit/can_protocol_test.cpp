@@ -152,7 +152,7 @@ TEST(CanProtocolIds, StatusNamesAreDistinct) {
     }
   }
   EXPECT_STREQ(toString(CodecStatus::wrong_dlc), "wrong_dlc");
-  EXPECT_STREQ(toString(ControllerState::enabled), "enabled");
+  EXPECT_STREQ(toString(HeartbeatState::enabled), "enabled");
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -197,14 +197,14 @@ TEST(CanProtocolLayout, FeedbackBytes) {
 TEST(CanProtocolLayout, HeartbeatBytes) {
   Heartbeat hb;
   // enabled = 2; errors watchdog = 0x02; 24.00 V → 2400 = 0x0960 → 60 09 → "702#02026009".
-  hb.state = ControllerState::enabled;
+  hb.state = HeartbeatState::enabled;
   hb.errors = kStatusWatchdog;
   hb.supply_voltage = 24.0;
   CanFrame f;
   ASSERT_EQ(encodeHeartbeat(kLeft, hb, f), CodecStatus::ok);
   expectBytes(f, 0x702, {0x02, 0x02, 0x60, 0x09});
   // fault = 3; overcurrent|undervoltage = 0x18; 12.34 V → 1234 = 0x04D2 → D2 04.
-  hb.state = ControllerState::fault;
+  hb.state = HeartbeatState::fault;
   hb.errors = kStatusOvercurrent | kStatusUndervoltage;
   hb.supply_voltage = 12.34;
   ASSERT_EQ(encodeHeartbeat(kRight, hb, f), CodecStatus::ok);
@@ -233,7 +233,7 @@ TEST(CanProtocolLayout, DecodesHandBuiltFrames) {
   // state 1 = disabled; FF FF → 65535 → 655.35 V.
   ASSERT_EQ(decodeHeartbeat(makeFrame(0x702, {0x01, 0x80, 0xFF, 0xFF}), kLeft, hb),
             CodecStatus::ok);
-  EXPECT_EQ(hb.state, ControllerState::disabled);
+  EXPECT_EQ(hb.state, HeartbeatState::disabled);
   EXPECT_EQ(hb.errors, kStatusFault);
   EXPECT_NEAR(hb.supply_voltage, 655.35, kExactTol);
 }
@@ -307,7 +307,7 @@ TEST(CanProtocolLimits, NaNAndInfinityAreNotFinite) {
 
 TEST(CanProtocolLimits, UnknownControllerStateIsOutOfRange) {
   Heartbeat hb;
-  hb.state = static_cast<ControllerState>(4);
+  hb.state = static_cast<HeartbeatState>(4);
   CanFrame f = sentinelFrame();
   EXPECT_EQ(encodeHeartbeat(kRight, hb, f), CodecStatus::out_of_range);
   EXPECT_TRUE(sameFrame(f, sentinelFrame()));
@@ -403,7 +403,7 @@ TEST(CanProtocolRoundTrip, RandomFeedbackAndHeartbeatWithinHalfLsb) {
     EXPECT_EQ(got.counter, fb.counter);
 
     Heartbeat hb;
-    hb.state = static_cast<ControllerState>(uniformInt<uint8_t>(0, 3));
+    hb.state = static_cast<HeartbeatState>(uniformInt<uint8_t>(0, 3));
     hb.errors = uniformInt<uint8_t>(0, 255);
     hb.supply_voltage = uniform(0.0, kMaxSupplyVoltage);
     ASSERT_EQ(encodeHeartbeat(node, hb, f), CodecStatus::ok);

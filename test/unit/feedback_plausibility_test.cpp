@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../support/controller_frames.h"
 #include "diff_drive_can/can/motor_driver.h"
 
 using namespace diff_drive_can;
@@ -144,11 +145,9 @@ class DriverFrames : public ::testing::Test {
     ASSERT_TRUE(driver_->config().validate().empty());
   }
   void heartbeat(uint8_t node, int64_t t,
-                 protocol::ControllerState state = protocol::ControllerState::enabled) {
-    protocol::Heartbeat hb;
-    hb.state = state;
+                 protocol::HeartbeatState state = protocol::HeartbeatState::enabled) {
     CanFrame f;
-    ASSERT_EQ(protocol::encodeHeartbeat(node, hb, f), protocol::CodecStatus::ok);
+    ASSERT_TRUE(test::heartbeatFrame(node, f, state));
     driver_->processFrame(f, t);
   }
   void feedback(uint8_t node, int32_t ticks, uint8_t counter, int64_t t) {
@@ -270,7 +269,7 @@ TEST_F(DriverFrames, ABootHeartbeatStillMakesABaseline) {
   uint8_t counter = 0;
   int64_t t = drive(10, kT0, ticks, counter);
   const int64_t position = driver_->right().position_ticks;
-  heartbeat(kRight, t, protocol::ControllerState::boot);
+  heartbeat(kRight, t, protocol::HeartbeatState::boot);
   feedback(kRight, 0, 0, t + kPeriod);  // the restarted count, far from the old one
   EXPECT_TRUE(driver_->right().baseline);
   EXPECT_EQ(driver_->right().position_ticks, position);

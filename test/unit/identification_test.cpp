@@ -26,8 +26,8 @@ using namespace diff_drive_can::test;
 
 namespace {
 
-constexpr double kParameterTol = 0.02;  ///< the issue's 2 %, of P_j or of its scale s_j
-constexpr double kRunTime = 30.0;       ///< [s] the issue's 30 s excitation
+constexpr double kParameterTol = 0.02;  ///< 2 % of P_j or of its scale s_j
+constexpr double kRunTime = 30.0;       ///< [s] a 30 s excitation
 /// A robot whose wheels and motors differ: r_D ≠ r_E, unequal R, K, J, β (M12, B12 ≠ 0).
 RobotParameters asymmetricRobot() {
   RobotParameters p;

@@ -22,89 +22,47 @@
 #include <thread>
 #include <vector>
 
+#include "../support/controller_frames.h"
+#include "../support/vcan_peer.h"
+
 using namespace diff_drive_can;
-using protocol::ControllerState;
+using protocol::HeartbeatState;
 
 namespace {
 
 constexpr const char* kIface = "vcan0";
-constexpr const char* kNoVcan =
-    "vcan0 does not exist. These tests need a virtual CAN bus: run them through "
-    "scripts/with-vcan -- <test binary> (boots user-mode Linux where the kernel has no CAN), "
-    "or as root: ip link add dev vcan0 type vcan && ip link set up vcan0";
-constexpr int kDeliveryTimeoutMs = 1000;  ///< a frame on vcan arrives within this, or never
-constexpr int kQuietMs = 50;              ///< silence after which "nothing more arrives"
-constexpr int64_t kMs = 1000000;          ///< [ns]
-constexpr double kCurrentTol = 1e-9;      ///< decoded current vs encoded [A] (LSB 1 mA)
-constexpr double kVoltageTol = 1e-9;      ///< decoded voltage vs encoded [V] (LSB 1 mV)
+using test::kDeliveryTimeoutMs;
+using test::kNoVcan;
+using test::kQuietMs;
+constexpr int64_t kMs = 1000000;      ///< [ns]
+constexpr double kCurrentTol = 1e-9;  ///< decoded current vs encoded [A] (LSB 1 mA)
+constexpr double kVoltageTol = 1e-9;  ///< decoded voltage vs encoded [V] (LSB 1 mV)
 
 /// The two motor controllers' end of the bus: writes their frames, reads the commands.
 class ControllerPeer {
  public:
-  ControllerPeer() {
-    fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-    sockaddr_can address{};
-    address.can_family = AF_CAN;
-    address.can_ifindex = static_cast<int>(if_nametoindex(kIface));
-    if (fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-  }
-  ~ControllerPeer() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool ok() const { return fd_ >= 0; }
-
-  bool write(const CanFrame& frame) {
-    can_frame f{};
-    f.can_id = frame.id;
-    f.len = frame.dlc;
-    std::memcpy(f.data, frame.data.data(), frame.dlc);
-    return ::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f);
-  }
-  bool writeRaw(uint32_t can_id, std::vector<uint8_t> data) {
-    CanFrame f;
-    f.id = can_id;
-    f.dlc = static_cast<uint8_t>(data.size());
-    std::memcpy(f.data.data(), data.data(), data.size());
-    return write(f);
-  }
+  ControllerPeer() : bus_(kIface) {}
+  bool ok() const { return bus_.ok(); }
+  bool write(const CanFrame& frame) { return bus_.write(frame); }
+  bool writeRaw(uint32_t can_id, std::vector<uint8_t> data) { return bus_.write(can_id, data); }
   bool feedback(uint8_t node, int32_t ticks, uint8_t counter, double current = 0.0,
                 uint8_t status = protocol::kStatusEnabled) {
-    protocol::EncoderFeedback fb;
-    fb.ticks = ticks;
-    fb.counter = counter;
-    fb.current = current;
-    fb.status = status;
     CanFrame f;
-    return protocol::encodeFeedback(node, fb, f) == protocol::CodecStatus::ok && write(f);
+    return test::feedbackFrame(node, ticks, counter, f, current, status) && write(f);
   }
-  bool heartbeat(uint8_t node, ControllerState state = ControllerState::enabled) {
-    protocol::Heartbeat hb;
-    hb.state = state;
-    hb.supply_voltage = 12.5;
+  bool heartbeat(uint8_t node, HeartbeatState state = HeartbeatState::enabled) {
     CanFrame f;
-    return protocol::encodeHeartbeat(node, hb, f) == protocol::CodecStatus::ok && write(f);
+    return test::heartbeatFrame(node, f, state, 12.5) && write(f);
   }
   /// Frames that arrive until kQuietMs pass without one.
   std::vector<CanFrame> drain() {
     std::vector<CanFrame> frames;
-    for (;;) {
-      pollfd p{fd_, POLLIN, 0};
-      if (poll(&p, 1, kQuietMs) <= 0) return frames;
-      can_frame g{};
-      if (::read(fd_, &g, sizeof g) != static_cast<ssize_t>(sizeof g)) continue;
-      CanFrame f;
-      f.id = g.can_id;
-      f.dlc = g.len;
-      std::memcpy(f.data.data(), g.data, g.len);
-      frames.push_back(f);
-    }
+    for (const can_frame& g : bus_.drain()) frames.push_back(test::VcanPeer::toCanFrame(g));
+    return frames;
   }
 
  private:
-  int fd_ = -1;
+  test::VcanPeer bus_;
 };
 
 MotorDriverConfig vcanConfig() {
@@ -330,11 +288,11 @@ TEST_F(MotorDriverOnVcan, BootHeartbeatMakesTheNextSampleABaseline) {
   ASSERT_TRUE(peer_.feedback(1, 500, 0));
   ASSERT_TRUE(peer_.feedback(1, 510, 1));
   ASSERT_TRUE(pumpRightSamples(*driver_, 2));
-  ASSERT_TRUE(peer_.heartbeat(1, ControllerState::boot));
+  ASSERT_TRUE(peer_.heartbeat(1, HeartbeatState::boot));
   ASSERT_TRUE(peer_.feedback(1, 0, 0));  // the rebooted controller counts from 0
   ASSERT_TRUE(pumpRightSamples(*driver_, 3));
   EXPECT_TRUE(driver_->right().baseline);
-  EXPECT_EQ(driver_->right().heartbeat.state, ControllerState::boot);
+  EXPECT_EQ(driver_->right().heartbeat.state, HeartbeatState::boot);
   EXPECT_EQ(driver_->right().position_ticks, 510);
 }
 

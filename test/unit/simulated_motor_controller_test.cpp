@@ -87,9 +87,9 @@ TEST(SimulatedMotorController, FirstHeartbeatAfterPowerUpSaysBoot) {
   SimulatedMotorController c(kNode, kWatchdog);
   ASSERT_TRUE(c.receive(commandFrame(1.0, true, false, 0), kT0));
   c.update(kT0, false);  // enabled already: the first heartbeat still says boot
-  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::ControllerState::boot);
-  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::ControllerState::enabled);
-  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::ControllerState::enabled);  // once only
+  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::HeartbeatState::boot);
+  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::HeartbeatState::enabled);
+  EXPECT_EQ(c.takeHeartbeat(12.0).state, protocol::HeartbeatState::enabled);  // once only
 }
 
 TEST(SimulatedMotorController, StatusBitsLatchUntilTheHeartbeatButEnabledDoesNot) {
@@ -104,7 +104,7 @@ TEST(SimulatedMotorController, StatusBitsLatchUntilTheHeartbeatButEnabledDoesNot
   // The heartbeat carries everything since the previous one: Watchdog | Saturated, not Enabled.
   protocol::Heartbeat hb = c.takeHeartbeat(12.0);
   EXPECT_EQ(hb.errors, protocol::kStatusWatchdog | protocol::kStatusSaturated);
-  EXPECT_EQ(hb.state, protocol::ControllerState::enabled);
+  EXPECT_EQ(hb.state, protocol::HeartbeatState::enabled);
   EXPECT_DOUBLE_EQ(hb.supply_voltage, 12.0);
   // ... and clears them: the next one has only what happened since.
   hb = c.takeHeartbeat(12.0);
@@ -112,7 +112,7 @@ TEST(SimulatedMotorController, StatusBitsLatchUntilTheHeartbeatButEnabledDoesNot
   c.update(kT0 + kWatchdogNs + 1000, false);  // the watchdog fires
   hb = c.takeHeartbeat(12.0);
   EXPECT_EQ(hb.errors, protocol::kStatusWatchdog);
-  EXPECT_EQ(hb.state, protocol::ControllerState::disabled);
+  EXPECT_EQ(hb.state, protocol::HeartbeatState::disabled);
 }
 
 TEST(SimulatedMotorController, FeedbackCarriesStatusAndCountsOnlySentFrames) {

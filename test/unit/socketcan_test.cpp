@@ -21,62 +21,20 @@
 #include <string>
 #include <vector>
 
+#include "../support/vcan_peer.h"
+
 using namespace diff_drive_can;
 
 namespace {
 
 constexpr const char* kIface = "vcan0";
-constexpr const char* kNoVcan =
-    "vcan0 does not exist. These tests need a virtual CAN bus: run them through "
-    "scripts/with-vcan -- <test binary> (boots user-mode Linux where the kernel has no CAN), "
-    "or as root: ip link add dev vcan0 type vcan && ip link set up vcan0";
-constexpr int kDeliveryTimeoutMs = 1000;    ///< a frame on vcan arrives within this, or never
-constexpr int kQuietMs = 50;                ///< silence after which "nothing more arrives"
+using test::kDeliveryTimeoutMs;
+using test::kNoVcan;
+using test::kQuietMs;
 constexpr int64_t kStampSlackNs = 1000000;  ///< kernel stamp vs clock_gettime granularity [ns]
 
 /// The other end of the bus: a plain raw socket that also writes error-flagged frames.
-class RawPeer {
- public:
-  explicit RawPeer(const char* ifname) {
-    fd_ = socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW);
-    sockaddr_can address{};
-    address.can_family = AF_CAN;
-    address.can_ifindex = static_cast<int>(if_nametoindex(ifname));
-    if (fd_ >= 0 && bind(fd_, reinterpret_cast<sockaddr*>(&address), sizeof address) != 0) {
-      ::close(fd_);
-      fd_ = -1;
-    }
-  }
-  ~RawPeer() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  bool ok() const { return fd_ >= 0; }
-
-  bool write(uint32_t can_id, std::vector<uint8_t> data) {
-    can_frame f{};
-    f.can_id = can_id;
-    f.len = static_cast<uint8_t>(data.size());
-    std::memcpy(f.data, data.data(), data.size());
-    return ::write(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f);
-  }
-  bool writeError(uint32_t error_class, std::vector<uint8_t> data = {}) {
-    data.resize(CAN_ERR_DLC, 0);
-    return write(CAN_ERR_FLAG | error_class, data);
-  }
-  /// Frames that arrive until kQuietMs pass without one (a link-down error is skipped).
-  std::vector<can_frame> drain() {
-    std::vector<can_frame> frames;
-    for (;;) {
-      pollfd p{fd_, POLLIN, 0};
-      if (poll(&p, 1, kQuietMs) <= 0) return frames;
-      can_frame f{};
-      if (::read(fd_, &f, sizeof f) == static_cast<ssize_t>(sizeof f)) frames.push_back(f);
-    }
-  }
-
- private:
-  int fd_ = -1;
-};
+using RawPeer = test::VcanPeer;
 
 /// Waits up to timeout_ms for the socket to be readable, then receives once.
 ReceiveResult receiveWithin(SocketCan& can, CanFrame& frame, int64_t& stamp_real_ns,

@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """Every C++ file of the package is clang-format clean (the repository's .clang-format):
-`clang-format --dry-run --Werror` on src/, include/ and test/ (.cpp, .h), as issue 9 asks.
+`clang-format --dry-run --Werror` on src/, include/ and test/ (.cpp, .h): the house style.
 A failure names the files; `clang-format -i <file>` fixes them.
 Alone: /usr/bin/python3 -m pytest -q test/unit/test_clang_format.py
 """

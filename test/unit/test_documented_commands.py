@@ -562,7 +562,7 @@ def check_identify():
 
 
 def check_bench_tracking():
-    """bench_tracking: deterministic (simulated time), so the issue #11 target is checked too."""
+    """bench_tracking: deterministic (simulated time), so the tracking target (feed-forward + PI at least 5x better than PI) is checked too."""
     rc, out = run(os.path.join(DEVEL_LIB, "bench_tracking") + " --robot config/robot.yaml",
                   timeout=DEMO_S)
     assert rc == 0, out[-3000:]

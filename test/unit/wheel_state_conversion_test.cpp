@@ -78,7 +78,7 @@ class Assembler : public ::testing::Test {
     ASSERT_TRUE(driver_->config().validate().empty());
   }
   void heartbeat(uint8_t node, int64_t t,
-                 protocol::ControllerState state = protocol::ControllerState::enabled) {
+                 protocol::HeartbeatState state = protocol::HeartbeatState::enabled) {
     protocol::Heartbeat hb;
     hb.state = state;
     CanFrame f;
@@ -409,7 +409,7 @@ TEST_F(Assembler, OneWheelRestartsOfflineAndItsBaselineIsNotLost) {
   EXPECT_FALSE(msg_.left.baseline);
 
   // Left boots: boot heartbeat, then its count from 0 again (counter from 0 too).
-  heartbeat(kLeft, t, protocol::ControllerState::boot);
+  heartbeat(kLeft, t, protocol::HeartbeatState::boot);
   left_.ticks = 0;
   left_.counter = 0;
   // Two periods before the loop reads: right 2 samples, left 2 (the first a baseline).

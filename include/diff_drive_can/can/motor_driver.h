@@ -62,7 +62,7 @@ struct WheelChannelState {
   bool has_sample = false;  ///< a feedback frame was received since open()
   /// Odometry sets its baseline from the latest sample and integrates nothing; nor does
   /// position_ticks move. A sample is a baseline when it is the first (since open()), after
-  /// a heartbeat reported ControllerState::boot (the controller restarted its count), and
+  /// a heartbeat reported HeartbeatState::boot (the controller restarted its count), and
   /// when as many mutually plausible samples as implausible_run end an `implausible` state.
   /// Late feedback is not a baseline: the tick counter is absolute, and a step that is
   /// plausible over the gap (max_ticks_per_second) is the motion across it, integrated.
@@ -184,11 +184,11 @@ class MotorDriver {
   CommandSendResult sendCommands(double e_right_V, double e_left_V, bool enable,
                                  const std::array<bool, 2>& brake, int64_t now_real_ns);
 
-  WheelChannelState right() const { return right_; }
-  WheelChannelState left() const { return left_; }
+  WheelChannelState right() const { return channels_[0].state; }
+  WheelChannelState left() const { return channels_[1].state; }
   /// Both controllers online at now_real_ns [ns, realtime].
   bool online(int64_t now_real_ns) const {
-    return right_.online(now_real_ns) && left_.online(now_real_ns);
+    return channels_[0].state.online(now_real_ns) && channels_[1].state.online(now_real_ns);
   }
   /// Another sender put frames on our command ids within bus_conflict_clear_time before
   /// now_real_ns [ns, realtime]: the controllers may be obeying it, not us.
@@ -207,23 +207,25 @@ class MotorDriver {
  private:
   void handleFrame(const CanFrame& frame, int64_t stamp_real_ns);
   void reset();
-  void handleFeedback(WheelChannelState& wheel, bool& rebaseline, FeedbackReference& candidate,
-                      int& candidate_run, const CanFrame& frame, int64_t stamp_real_ns);
-  void handleHeartbeat(WheelChannelState& wheel, bool& rebaseline, const CanFrame& frame,
-                       int64_t stamp_real_ns);
+  /// One wheel's controller: what the base knows of it and its receive-side state.
+  struct Channel {
+    WheelChannelState state;
+    bool rebaseline = false;  ///< the next sample is a baseline
+    /// The latest rejected sample and how many mutually plausible ones led to it.
+    FeedbackReference candidate;
+    int candidate_run = 0;
+    bool was_online = false;
+    uint8_t command_counter = 0;  ///< the counter of the next command frame
+  };
+  void handleFeedback(Channel& channel, const CanFrame& frame, int64_t stamp_real_ns);
+  void handleHeartbeat(Channel& channel, const CanFrame& frame, int64_t stamp_real_ns);
   SendResult countSent(uint8_t& counter, SendResult r);  ///< counts a sent command
 
   MotorDriverConfig config_;
   std::vector<std::string> config_errors_;
   SocketCan can_;
-  WheelChannelState right_, left_;
-  bool right_rebaseline_ = false, left_rebaseline_ = false;  ///< next sample is a baseline
-  /// The latest rejected sample and how many mutually plausible ones led to it.
-  FeedbackReference right_candidate_, left_candidate_;
-  int right_candidate_run_ = 0, left_candidate_run_ = 0;
+  std::array<Channel, 2> channels_;  ///< [0] right (D), [1] left (E), as W = [ω_D ω_E]ᵀ
   FeedbackPlausibilityLimits limits_;
-  bool right_was_online_ = false, left_was_online_ = false;
-  uint8_t right_counter_ = 0, left_counter_ = 0;  ///< counters of the next command frames
   MotorDriverStatus status_;
 };
 

@@ -162,15 +162,15 @@ const char* toString(CodecStatus status) {
   return "unknown";
 }
 
-const char* toString(ControllerState state) {
+const char* toString(HeartbeatState state) {
   switch (state) {
-    case ControllerState::boot:
+    case HeartbeatState::boot:
       return "boot";
-    case ControllerState::disabled:
+    case HeartbeatState::disabled:
       return "disabled";
-    case ControllerState::enabled:
+    case HeartbeatState::enabled:
       return "enabled";
-    case ControllerState::fault:
+    case HeartbeatState::fault:
       return "fault";
   }
   return "unknown";
@@ -240,7 +240,7 @@ CodecStatus decodeFeedback(const CanFrame& frame, uint8_t node_id, EncoderFeedba
 CodecStatus encodeHeartbeat(uint8_t node_id, const Heartbeat& heartbeat, CanFrame& frame) {
   if (!validNode(node_id)) return CodecStatus::invalid_node_id;
   const auto state = static_cast<uint8_t>(heartbeat.state);
-  if (state > static_cast<uint8_t>(ControllerState::fault)) return CodecStatus::out_of_range;
+  if (state > static_cast<uint8_t>(HeartbeatState::fault)) return CodecStatus::out_of_range;
   long raw_supply = 0;
   const CodecStatus status = quantize(heartbeat.supply_voltage, kSupplyVoltageLsb, 0,
                                       std::numeric_limits<uint16_t>::max(), raw_supply);
@@ -255,11 +255,11 @@ CodecStatus encodeHeartbeat(uint8_t node_id, const Heartbeat& heartbeat, CanFram
 CodecStatus decodeHeartbeat(const CanFrame& frame, uint8_t node_id, Heartbeat& heartbeat) {
   const CodecStatus status = checkFrame(frame, FrameType::heartbeat, node_id, kHeartbeatDlc);
   if (status != CodecStatus::ok) return status;
-  if (frame.data[0] > static_cast<uint8_t>(ControllerState::fault)) {
+  if (frame.data[0] > static_cast<uint8_t>(HeartbeatState::fault)) {
     return CodecStatus::out_of_range;
   }
   Heartbeat out;
-  out.state = static_cast<ControllerState>(frame.data[0]);
+  out.state = static_cast<HeartbeatState>(frame.data[0]);
   out.errors = frame.data[1];
   out.supply_voltage = fromRaw(getU16(frame.data, 2), kSupplyVoltageLsb);
   heartbeat = out;

@@ -66,9 +66,9 @@ protocol::EncoderFeedback SimulatedMotorController::feedback(int32_t ticks,
 
 protocol::Heartbeat SimulatedMotorController::takeHeartbeat(double supply_voltage_V) {
   protocol::Heartbeat hb;
-  hb.state = !boot_reported_                        ? protocol::ControllerState::boot
-             : (status_ & protocol::kStatusEnabled) ? protocol::ControllerState::enabled
-                                                    : protocol::ControllerState::disabled;
+  hb.state = !boot_reported_                        ? protocol::HeartbeatState::boot
+             : (status_ & protocol::kStatusEnabled) ? protocol::HeartbeatState::enabled
+                                                    : protocol::HeartbeatState::disabled;
   boot_reported_ = true;
   hb.errors = latched_errors_;
   hb.supply_voltage = supply_voltage_V;

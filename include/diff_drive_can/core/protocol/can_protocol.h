@@ -52,9 +52,9 @@ constexpr uint8_t kStatusOvercurrent = 0x08;
 constexpr uint8_t kStatusUndervoltage = 0x10;
 constexpr uint8_t kStatusFault = 0x80;
 
-enum class ControllerState : uint8_t { boot = 0, disabled = 1, enabled = 2, fault = 3 };
+enum class HeartbeatState : uint8_t { boot = 0, disabled = 1, enabled = 2, fault = 3 };
 /// "boot", "disabled", "enabled", "fault" (the DBC's value table), "unknown" otherwise.
-const char* toString(ControllerState state);
+const char* toString(HeartbeatState state);
 
 struct VoltageCommand {
   double voltage = 0.0;  ///< armature voltage E [V], |E| ≤ 32.767
@@ -71,7 +71,7 @@ struct EncoderFeedback {
 };
 
 struct Heartbeat {
-  ControllerState state = ControllerState::boot;
+  HeartbeatState state = HeartbeatState::boot;
   uint8_t errors = 0;           ///< kStatus* bits latched since the last heartbeat
   double supply_voltage = 0.0;  ///< [V]
 };
