@@ -7,6 +7,13 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 add_compile_options(-Wall -Wextra)
+# CI builds with -Werror (.ci/run sets DIFF_DRIVE_CAN_WERROR=ON for scripts/setup): a new
+# warning fails the build there. Eigen's headers are system headers (their own warnings are not
+# ours); the benchmarks' anchor, someone else's code, is exempt.
+option(DIFF_DRIVE_CAN_WERROR "Treat the package's compiler warnings as errors" OFF)
+if(DIFF_DRIVE_CAN_WERROR)
+  add_compile_options(-Werror)
+endif()
 
 # The ROS packages the package builds against; the same list (but message_generation, a build
 # tool) is exported as CATKIN_DEPENDS and named in package.xml.
@@ -30,7 +37,8 @@ catkin_package(
   CATKIN_DEPENDS ${ROS_DEPS} message_runtime
   DEPENDS EIGEN3 YAML_CPP urdfdom)
 
-include_directories(include ${EIGEN3_INCLUDE_DIR})
+include_directories(include)
+include_directories(SYSTEM ${EIGEN3_INCLUDE_DIR})
 
 # Layer 1: the ROS-free core (kinematics, dynamics, wheel model, odometry, the base's control
 # loop, controller, feedback plausibility, identification, simulator, CAN protocol). Eigen only.
@@ -141,7 +149,7 @@ if(CATKIN_ENABLE_TESTING)
       dynamics_test efforts_test
       feedback_plausibility_test identification_test kinematics_test motor_driver_test
       odometry_test online_identification_test parameter_check_test robot_constraints_test
-      robot_parameters_test
+      robot_parameters_test shipped_configuration_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
@@ -152,8 +160,8 @@ if(CATKIN_ENABLE_TESTING)
     target_compile_definitions(${name} PRIVATE PACKAGE_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   endforeach()
   # The shipped config/base_controller.yaml and can.yaml are read with yaml-cpp directly.
-  target_include_directories(closed_loop_simulation_test PRIVATE ${YAML_CPP_INCLUDE_DIRS})
-  target_link_libraries(closed_loop_simulation_test ${YAML_CPP_LIBRARIES})
+  target_include_directories(shipped_configuration_test PRIVATE ${YAML_CPP_INCLUDE_DIRS})
+  target_link_libraries(shipped_configuration_test ${YAML_CPP_LIBRARIES})
   # The URDF's inertials are read with urdfdom directly (the loader reads only the geometry).
   target_include_directories(urdf_inertials_test PRIVATE ${urdfdom_INCLUDE_DIRS})
   target_link_libraries(urdf_inertials_test ${urdfdom_LIBRARIES})
@@ -226,6 +234,7 @@ elseif(BENCH_ANCHOR_SRC AND EXISTS ${BENCH_ANCHOR_ODOMETRY})
     set(BENCH_ANCHOR_COMMIT "unknown commit")
   endif()
   add_library(bench_anchor_ddc_odometry STATIC ${BENCH_ANCHOR_ODOMETRY})
+  target_compile_options(bench_anchor_ddc_odometry PRIVATE -Wno-error)
   target_include_directories(bench_anchor_ddc_odometry SYSTEM PUBLIC
                              ${BENCH_ANCHOR_SRC}/diff_drive_controller/include ${Boost_INCLUDE_DIRS})
   target_compile_options(bench_anchor_ddc_odometry PRIVATE -w)  # its code, its warnings

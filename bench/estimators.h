@@ -129,15 +129,16 @@ inline std::string anchorDescription() {
 #endif
 }
 
-/// The node's odometry parameters for the bench geometry: 0.05 s window, quantisation of the
-/// simulator's encoders and slip_variance_rate 1e-5 (covariance on), or none (covariance off).
+/// The odometry node's parameters (OdometryParameters' defaults are the node's) for the bench
+/// geometry: with the simulator's encoder quantisation (covariance on), or with neither noise
+/// term (covariance off).
 inline OdometryParameters nodeOdometryParameters(bool covariance) {
   OdometryParameters p;
   p.geometry = benchGeometry();
-  p.velocity_window = 0.05;
   if (covariance) {
     p.encoder_resolution = 2.0 * 3.14159265358979323846 / kSimulatorCountsPerWheelRev;
-    p.slip_variance_rate = 1e-5;
+  } else {
+    p.slip_variance_rate = 0.0;
   }
   return p;
 }

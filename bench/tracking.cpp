@@ -80,7 +80,7 @@ struct Result {
 };
 
 Result run(const RobotParameters& robot, const Signal& signal, const Mode& mode) {
-  BaseControlLoopParameters loop = baseControllerYamlParameters();
+  BaseControlLoopParameters loop;  // config/base_controller.yaml's values
   loop.controller.feed_forward = mode.feed_forward;
   loop.controller.open_loop = mode.open_loop;
   ClosedLoopSimulation sim(robot, robot, loop);
@@ -137,7 +137,7 @@ int main(int argc, char** argv) {
     std::perror("bench_tracking: fopen");
     return 1;
   }
-  const BaseControlLoopParameters gains = baseControllerYamlParameters();
+  const BaseControlLoopParameters gains;  // config/base_controller.yaml's values
   if (json) {
     std::fprintf(
         json,

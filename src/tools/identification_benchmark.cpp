@@ -42,7 +42,7 @@ struct Tracking {
 
 Tracking track(const RobotParameters& truth, const Eigen::Matrix2d& M, const Eigen::Matrix2d& B,
                bool open_loop) {
-  BaseControlLoopParameters loop = baseControllerYamlParameters();
+  BaseControlLoopParameters loop;  // config/base_controller.yaml's values
   loop.controller.open_loop = open_loop;
   ClosedLoopSimulation sim(truth, truth, loop);
   sim.setDynamics(M, B);

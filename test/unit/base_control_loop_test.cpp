@@ -445,7 +445,9 @@ TEST(BaseControlLoop, GarbageMeasurementWhenComingBackOnlineKeepsTheReferenceIns
     for (int k = 0; k < 200; ++k) {
       const BaseControlOutput out = loop.step(in);
       expectWithinLimits(out, bound, "back online, period " + std::to_string(k));
-      if (k == 0) EXPECT_TRUE(out.events.came_online);
+      if (k == 0) {
+        EXPECT_TRUE(out.events.came_online);
+      }
     }
   }
 }

@@ -57,7 +57,9 @@ TEST(SimulatedBase, BrakingStopsFasterThanCoasting) {
     for (int k = 0; k < 2000; ++k) sim.step({{mode, mode}}, Eigen::Vector2d(6, 6), 1e-3);
     // Coasting holds E = K_W·ω of the step's start (zero-order hold), so i ≈ 0 to within the
     // speed change of one 1 ms step: well under a mA, against ≈ 1 A while driving.
-    if (mode == BridgeMode::coast) EXPECT_NEAR(sim.currents()(0), 0.0, 1e-3);
+    if (mode == BridgeMode::coast) {
+      EXPECT_NEAR(sim.currents()(0), 0.0, 1e-3);
+    }
     return sim.state()(2) - x0;
   };
   const double braking = distance_after_stop(BridgeMode::brake);

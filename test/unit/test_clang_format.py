@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Every C++ file of the package is clang-format clean (the repository's .clang-format):
-`clang-format --dry-run --Werror` on src/, include/ and test/ (.cpp, .h): the house style.
+`clang-format --dry-run --Werror` on src/, include/, test/ and bench/ (.cpp, .h): the house
+style.
 A failure names the files; `clang-format -i <file>` fixes them.
 Alone: /usr/bin/python3 -m pytest -q test/unit/test_clang_format.py
 """
@@ -12,7 +13,7 @@ REPO = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)),
 
 def cpp_files():
     found = []
-    for top in ("src", "include", "test"):
+    for top in ("src", "include", "test", "bench"):
         for folder, _, files in os.walk(os.path.join(REPO, top)):
             found += [os.path.join(folder, f) for f in files if f.endswith((".cpp", ".h"))]
     return sorted(found)
@@ -22,6 +23,7 @@ def test_the_file_list_is_not_empty():
     names = [os.path.relpath(f, REPO) for f in cpp_files()]
     assert "src/nodes/base_controller_node.cpp" in names, names
     assert "include/diff_drive_can/core/odometry/odometry.h" in names, names
+    assert "bench/core_benchmark.cpp" in names, names
 
 
 def test_every_cpp_file_is_clang_format_clean():

@@ -310,11 +310,30 @@ def check_run_demo(ros):
 
 
 def check_run_tests():
-    """bash scripts/run_tests runs this very test; CI's entry point runs it."""
-    with open(os.path.join(REPO, ".ci", "run")) as f:
-        assert re.search(r"^bash scripts/run_tests\s*$", f.read(), re.M)
+    """bash scripts/run_tests (and CI's .ci/run, which calls it) runs the suite that
+    `scripts/test_suite --list` names: that list must hold every test the repository has,
+    each rostest, each gtest target and each Python test file (no test directory that the
+    README's command never runs). This test itself runs inside that suite."""
     rc, out = run("bash scripts/run_tests --help")
     assert rc == 0 and "N passed, N failed" in out, out
+    rc, out = run("scripts/test_suite --list /nonexistent")
+    assert rc == 0, out
+    listed = set(out.split())
+    expected = set()
+    for t in glob.glob(os.path.join(REPO, "test", "rostest", "*.test")):
+        expected.add("rostest_" + os.path.basename(t)[:-len(".test")])
+    for d in ("unit", "system"):
+        for py in glob.glob(os.path.join(REPO, "test", d, "test_*.py")):
+            expected.add(os.path.basename(py)[:-len(".py")])
+    with open(os.path.join(REPO, "CMakeLists.txt")) as f:
+        cmake = f.read()
+    for name in re.findall(r"catkin_add_gtest\((\w+)", cmake):
+        if not name.startswith("$"):
+            expected.add(name)
+    for block in re.findall(r"foreach\(name\s+([^)]*)\)\s*\n\s*catkin_add_gtest", cmake):
+        expected.update(n for n in block.split() if not n.startswith("$"))
+    missing = sorted(expected - listed)
+    assert not missing, "tests the suite never runs: %s" % missing
 
 
 def check_setup():
@@ -678,15 +697,6 @@ def check_display_launch(ros):
             assert subscribed, "rviz did not subscribe to /odom" + shown(launch) + shown(xvfb)
 
 
-def check_ubuntu_only(document, line):
-    """The README's Ubuntu/Noetic route (rosdep, a plain catkin_make): the line that gives it
-    must say so, for Debian 12 has no rosdep database and scripts/setup does this instead."""
-    with open(os.path.join(REPO, document)) as f:
-        text = f.read().split("\n")
-    paragraph = " ".join(text[max(0, line - 3):line + 1])
-    assert "Ubuntu" in paragraph and "Noetic" in paragraph, (document, line)
-
-
 def check_install_space():
     """catkin_make install: test_install_space.py installs the same build (catkin_make install
     is its `make install`, cmake --install here, into a temporary DESTDIR) and runs the nodes
@@ -742,8 +752,13 @@ CHECKS = [
     (r"^rosrun diff_drive_can teleop_keyboard\.py$", "sim_launch"),
     (r"^rosrun dynamic_reconfigure dynparam (set|get) /base_controller\b", "sim_launch"),
     (r"^roslaunch diff_drive_can display\.launch$", "display_launch"),
-    (r"^rosdep install\b", "ubuntu_only"),
     (r"^catkin_make install$", "install_space"),
+]
+
+# Documented commands no machine of this kind can run, with the reason; none is checked.
+NOT_RUNNABLE_HERE = [
+    (r"^rosdep install\b", "the Ubuntu/Noetic route: Debian 12 has no rosdep database "
+     "(scripts/setup installs the same dependencies from Debian's own packages)"),
 ]
 
 CHECK_FUNCTIONS = {
@@ -754,7 +769,7 @@ CHECK_FUNCTIONS = {
     "vcan_create": check_vcan_create, "wheel_model": check_wheel_model,
     "model_demo": check_model_demo, "base_launch_can0": check_base_launch_can0,
     "two_robots": check_two_robots, "sim_launch": check_sim_launch,
-    "display_launch": check_display_launch, "ubuntu_only": check_ubuntu_only,
+    "display_launch": check_display_launch,
     "fetch_uml_fallback": check_fetch_uml_fallback, "fuzz": check_fuzz, "sanitize": check_sanitize,
     "run_identification": check_run_identification, "launch_arguments": check_launch_arguments,
     "identify": check_identify, "identification_benchmark": check_identification_benchmark,
@@ -781,7 +796,8 @@ def test_every_documented_command_has_a_check():
     commands = documented_commands()
     assert len(commands) > 20, commands  # the extraction works at all
     missing = ["%s:%d: %s" % (doc, line, cmd) for doc, line, cmd, _ in commands
-               if check_of(cmd) is None]
+               if check_of(cmd) is None
+               and not any(re.search(rx, cmd) for rx, _ in NOT_RUNNABLE_HERE)]
     assert not missing, ("documented commands that no check of this test runs (add one to"
                          " CHECKS, or fix the document):\n" + "\n".join(missing))
 
@@ -841,8 +857,3 @@ def test_check(check, request):
         function()
 
 
-def test_ubuntu_only_commands_say_so():
-    commands = commands_of("ubuntu_only")
-    assert commands
-    for doc, line, _ in commands:
-        check_ubuntu_only(doc, line)

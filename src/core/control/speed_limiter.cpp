@@ -10,6 +10,20 @@
 
 namespace diff_drive_can {
 
+SpeedLimiterParameters SpeedLimiterParameters::symmetric(double max_velocity,
+                                                         double max_acceleration, double max_jerk) {
+  SpeedLimiterParameters l;
+  l.has_velocity_limits = l.has_acceleration_limits = true;
+  l.has_jerk_limits = false;
+  l.max_velocity = max_velocity;
+  l.min_velocity = -max_velocity;
+  l.max_acceleration = max_acceleration;
+  l.min_acceleration = -max_acceleration;
+  l.max_jerk = max_jerk;
+  l.min_jerk = -max_jerk;
+  return l;
+}
+
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();

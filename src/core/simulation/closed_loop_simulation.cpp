@@ -18,22 +18,6 @@ int64_t stepsPer(double inner_rate, double rate) {
   return whole >= 1.0 && std::abs(n - whole) <= kWholeTol * n ? static_cast<int64_t>(whole) : 0;
 }
 
-/// Velocity and acceleration limits on, the jerk limit off (as in base_controller.yaml); each
-/// min_* = −max_*.
-SpeedLimiterParameters symmetricLimits(double max_velocity, double max_acceleration,
-                                       double max_jerk) {
-  SpeedLimiterParameters l;
-  l.has_velocity_limits = l.has_acceleration_limits = true;
-  l.has_jerk_limits = false;
-  l.max_velocity = max_velocity;
-  l.min_velocity = -max_velocity;
-  l.max_acceleration = max_acceleration;
-  l.min_acceleration = -max_acceleration;
-  l.max_jerk = max_jerk;
-  l.min_jerk = -max_jerk;
-  return l;
-}
-
 }  // namespace
 
 std::vector<std::string> ClosedLoopSimulationParameters::validate() const {
@@ -76,20 +60,6 @@ SendIrregularity seeded(SendIrregularity s, uint64_t offset) {
 }
 
 }  // namespace
-
-BaseControlLoopParameters baseControllerYamlParameters() {
-  BaseControlLoopParameters p;
-  p.limits.linear = symmetricLimits(0.6, 0.8, 5.0);    // [m/s, m/s², m/s³], no jerk limit
-  p.limits.angular = symmetricLimits(2.0, 3.0, 20.0);  // [rad/s, rad/s², rad/s³], no jerk limit
-  p.limits.preserve_turning_radius = true;
-  p.controller.kp = 0.5;
-  p.controller.ki = 5.0;
-  p.controller.open_loop = false;
-  p.cmd_vel_timeout = 0.5;
-  p.standstill_speed = 0.05;
-  p.on_controller_loss = LossReaction::brake;
-  return p;
-}
 
 ClosedLoopSimulation::ClosedLoopSimulation(const RobotParameters& truth,
                                            const RobotParameters& control_model,

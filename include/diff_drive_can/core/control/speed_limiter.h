@@ -44,6 +44,10 @@ struct SpeedLimiterParameters {
   /// must be finite", parameter_check.h); empty when valid. NaN is refused even for a
   /// disabled limit.
   std::vector<std::string> validate(const std::string& prefix = "") const;
+
+  /// Velocity and acceleration limits on, the jerk limit off; each min_* = −max_*.
+  static SpeedLimiterParameters symmetric(double max_velocity, double max_acceleration,
+                                          double max_jerk);
 };
 
 /// What the last limit() call did with its input.
@@ -92,11 +96,14 @@ class SpeedLimiter {
 
 /// Both axes of the body twist V = [v ω]ᵀ.
 struct TwistLimiterParameters {
-  SpeedLimiterParameters linear;   ///< linear/x: [m/s], [m/s²], [m/s³]
-  SpeedLimiterParameters angular;  ///< angular/z: [rad/s], [rad/s²], [rad/s³]
+  // The defaults are config/base_controller.yaml's (closed_loop_simulation_test checks).
+  /// linear/x: [m/s], [m/s²], [m/s³]
+  SpeedLimiterParameters linear = SpeedLimiterParameters::symmetric(0.6, 0.8, 5.0);
+  /// angular/z: [rad/s], [rad/s²], [rad/s³]
+  SpeedLimiterParameters angular = SpeedLimiterParameters::symmetric(2.0, 3.0, 20.0);
   /// When the velocity limit of either axis scales the command down, scale both axes by the
   /// same factor so the turning radius v/ω is kept (e.g. a full-speed arc stays that arc).
-  bool preserve_turning_radius = false;
+  bool preserve_turning_radius = true;
 
   /// Messages name `prefix` + "linear/x/..." and "angular/z/..." (parameter_check.h).
   std::vector<std::string> validate(const std::string& prefix = "") const;

@@ -55,7 +55,8 @@ struct OdometryParameters {
   DiffDriveGeometry geometry;       ///< r_D, r_E [m], b [m]
   double velocity_window = 0.05;    ///< twist averaging window [s], ≥ 1e-6
   double encoder_resolution = 0.0;  ///< wheel angle per encoder tick [rad], ≥ 0 (0: none)
-  double slip_variance_rate = 0.0;  ///< k: Var(Δφ) grows by k·|Δφ| [rad²/rad], ≥ 0
+  double slip_variance_rate =
+      1e-5;  ///< k: Var(Δφ) grows by k·|Δφ| [rad²/rad], ≥ 0 (odometry ~slip_variance_rate)
 
   /// One message per invalid parameter, named `prefix` + key (parameter_check.h):
   /// "odometry/velocity_window = 0 must be >= 1e-06".

@@ -56,11 +56,6 @@ struct ClosedLoopSimulationParameters {
   std::vector<std::string> validate() const;
 };
 
-/// config/base_controller.yaml's limits, gains and checks (linear/x/*, angular/z/*,
-/// wheel_speed_controller/*, cmd_vel_timeout, standstill_speed), as base_controller reads them;
-/// closed_loop_simulation_test checks them against the file.
-BaseControlLoopParameters baseControllerYamlParameters();
-
 /// One control period; index 0 = right wheel (D), 1 = left wheel (E).
 struct ClosedLoopSample {
   double t = 0.0;                                    ///< [s] the control instant
