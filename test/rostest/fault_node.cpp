@@ -170,6 +170,18 @@ bool timedFault(Bus& bus, const std::string& tool, const std::vector<std::string
   bus.clear();
   bool on_ok = true;
   for (const std::string& command : on) on_ok = on_ok && shell(command);
+  // This test's reader thread may still hold frames sent before the fault took effect (a
+  // stall of this process): the silence starts at the last one it reads, so wait until none
+  // has come for kSettle before taking it.
+  constexpr double kSettle = 0.1;  // [s] > 2 feedback periods at the slowest (50 Hz)
+  if (on_ok) {
+    waitFor(
+        [&] {
+          const auto t = bus.times(watch_id);
+          return t.empty() || (ros::WallTime::now() - t.back()).toSec() >= kSettle;
+        },
+        kGuestTimeout);
+  }
   const auto before = bus.times(watch_id);
   if (on_ok && !before.empty()) {
     const double left = seconds - (ros::WallTime::now() - before.back()).toSec();

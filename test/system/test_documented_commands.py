@@ -33,7 +33,7 @@ Where a document shows a command's output (a `$ ` line followed by output lines)
 test_documented_output_matches runs the command and requires every documented output line.
 
 Run by scripts/test_suite inside scripts/with-vcan; alone (on a kernel with vcan0/vcan1 up):
-  /usr/bin/python3 -m pytest -q test/unit/test_documented_commands.py
+  /usr/bin/python3 -m pytest -q test/system/test_documented_commands.py
 Timeouts are sized for user-mode-linux (python starts in 0.5-2 s, roscore in 20-40 s).
 """
 import glob
@@ -701,7 +701,7 @@ def check_install_space():
     """catkin_make install: test_install_space.py installs the same build (catkin_make install
     is its `make install`, cmake --install here, into a temporary DESTDIR) and runs the nodes
     from that install space alone."""
-    rc, out = run("/usr/bin/python3 -m pytest -q -p no:cacheprovider test/unit/test_install_space.py",
+    rc, out = run("/usr/bin/python3 -m pytest -q -p no:cacheprovider test/system/test_install_space.py",
                   timeout=COMMAND_S)
     assert rc == 0 and " passed" in out, out
 

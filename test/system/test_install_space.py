@@ -13,7 +13,7 @@ space (no devel space, no source tree):
 The nodes read their parameters from a master: the test starts its own bare
 `rosmaster --core` on a free port (no rosout node, no roscore), so roslaunch uses it instead
 of starting roscore, which takes 20-40 s in user-mode-linux.
-Alone: /usr/bin/python3 -m pytest -q test/unit/test_install_space.py
+Alone: /usr/bin/python3 -m pytest -q test/system/test_install_space.py
 """
 import os
 import re

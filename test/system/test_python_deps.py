@@ -22,7 +22,7 @@ this repository (scripts/*.py imported by a sibling or by a test) or in the catk
 (the generated diff_drive_can.msg).
 
 Run by scripts/test_suite (in the sourced workspace); alone:
-  /usr/bin/python3 -m pytest -q test/unit/test_python_deps.py
+  /usr/bin/python3 -m pytest -q test/system/test_python_deps.py
 """
 import ast
 import json
