@@ -35,7 +35,7 @@ TEST(ClosedLoopSimulationParameters, ValidateNamesTheOffendingParameter) {
 
 TEST(ClosedLoopSimulation, TimeIsWholeControlPeriods) {
   // 1000 periods of 10 model steps of 1e6 ns: exactly 10 s, no accumulated rounding.
-  ClosedLoopSimulation sim(RobotParameters(), RobotParameters(), BaseControlLoopParameters());
+  ClosedLoopSimulation sim{RobotParameters(), RobotParameters(), BaseControlLoopParameters()};
   EXPECT_EQ(sim.controlPeriod(), 0.01);
   for (int k = 0; k < 1000; ++k) {
     const ClosedLoopSample s = sim.step(Eigen::Vector2d(0.2, 0.0));
@@ -47,7 +47,7 @@ TEST(ClosedLoopSimulation, TimeIsWholeControlPeriods) {
 TEST(ClosedLoopSimulation, ZeroCommandFromRestIsStandstill) {
   // Offline (braked) until both wheels' estimators know the controllers' period (16 samples at
   // 200 Hz: 80 ms), then standstill.
-  ClosedLoopSimulation sim(RobotParameters(), RobotParameters(), BaseControlLoopParameters());
+  ClosedLoopSimulation sim{RobotParameters(), RobotParameters(), BaseControlLoopParameters()};
   int offline = 0;
   for (int k = 0; k < 50; ++k) {
     const ClosedLoopSample s = sim.step(Eigen::Vector2d::Zero());
