@@ -41,6 +41,7 @@ add_library(diff_drive_can_core
   src/core/control/wheel_speed_estimator.cpp
   src/core/identification/bus_record.cpp
   src/core/identification/excitation.cpp
+  src/core/identification/excitation_guard.cpp
   src/core/identification/identification.cpp
   src/core/identification/online_identification.cpp
   src/core/identification/recursive_least_squares.cpp
@@ -56,12 +57,15 @@ add_library(diff_drive_can_core
   src/core/model/wheel_constraints.cpp
   src/core/odometry/odometry.cpp
   src/core/odometry/wheel_angle_feed.cpp
+  src/core/odometry/wheel_states_pairing.cpp
   src/core/parameter_check.cpp
   src/core/protocol/can_frame_text.cpp
   src/core/protocol/can_protocol.cpp
   src/core/protocol/feedback_plausibility.cpp
   src/core/simulation/closed_loop_simulation.cpp
   src/core/simulation/feedback_transmitter.cpp
+  src/core/simulation/model_clock.cpp
+  src/core/simulation/motor_sim_timeline.cpp
   src/core/simulation/simulated_base.cpp
   src/core/simulation/simulated_motor_controller.cpp)
 
@@ -85,6 +89,7 @@ target_link_libraries(diff_drive_can_socketcan diff_drive_can_core)
 # the live parameters of cfg/BaseController.cfg).
 add_library(diff_drive_can_ros
   src/ros/drive_geometry_config.cpp
+  src/ros/excite_config.cpp
   src/ros/loop_reconfigure.cpp
   src/ros/node_config.cpp
   src/ros/wheel_state_conversion.cpp)
@@ -138,14 +143,16 @@ if(CATKIN_ENABLE_TESTING)
   # Unit tests of the core, its loaders and the CAN layer: test/unit/<name>.cpp → gtest <name>.
   foreach(name
       base_control_loop_test bus_record_test can_dbc_test can_protocol_test closed_loop_simulation_test
-      dynamics_test efforts_test
-      feedback_plausibility_test identification_test kinematics_test motor_driver_test
+      dynamics_test efforts_test excitation_guard_test
+      feedback_plausibility_test identification_test kinematics_test model_clock_test
+      motor_driver_test motor_sim_timeline_test
       odometry_test online_identification_test parameter_check_test robot_constraints_test
       robot_parameters_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
-      wheel_speed_controller_test wheel_speed_estimator_test wheel_state_conversion_test)
+      wheel_speed_controller_test wheel_speed_estimator_test wheel_state_conversion_test
+      wheel_states_pairing_test)
     catkin_add_gtest(${name} test/unit/${name}.cpp)
     target_link_libraries(${name} diff_drive_can_socketcan diff_drive_can_config
                           diff_drive_can_core gtest_main)

@@ -23,12 +23,12 @@
 #include "diff_drive_can/can/motor_driver.h"
 #include "diff_drive_can/core/control/wheel_speed_estimator.h"
 #include "diff_drive_can/core/model/diff_drive_kinematics.h"
+#include "diff_drive_can/core/model/ticks_per_radian.h"
 #include "diff_drive_can/core/odometry/odometry.h"
 #include "diff_drive_can/core/odometry/wheel_angle_feed.h"
 #include "diff_drive_can/core/parameter_check.h"
 #include "diff_drive_can/ros/drive_geometry_config.h"
 #include "diff_drive_can/ros/node_config.h"
-#include "diff_drive_can/ros/wheel_state_conversion.h"
 
 using namespace diff_drive_can;
 

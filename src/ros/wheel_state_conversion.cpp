@@ -6,10 +6,6 @@
 
 namespace diff_drive_can {
 
-TicksPerRadian::TicksPerRadian(const RobotParameters& p, double counts_per_rev)
-    : right(counts_per_rev * p.motor_right.gear_ratio / (2.0 * M_PI)),
-      left(counts_per_rev * p.motor_left.gear_ratio / (2.0 * M_PI)) {}
-
 void toWheelStateMsg(const WheelChannelState& w, double ticks_per_rad, int64_t now_real_ns,
                      WheelState& msg) {
   msg.stamp.fromNSec(static_cast<uint64_t>(std::max<int64_t>(w.stamp_real_ns, 0)));
@@ -28,22 +24,28 @@ void toWheelStateMsg(const WheelChannelState& w, double ticks_per_rad, int64_t n
   msg.baseline = w.baseline;
 }
 
+namespace {
+
+WheelSampleMark markOf(const WheelChannelState& w, int64_t now_real_ns) {
+  WheelSampleMark m;
+  m.has_sample = w.has_sample;
+  m.sequence = w.sequence;
+  m.baselines = w.baselines;
+  m.online = w.online(now_real_ns);
+  return m;
+}
+
+}  // namespace
+
 bool WheelStatesAssembler::update(const MotorDriver& driver, const TicksPerRadian& tpr,
                                   int64_t now_real_ns, WheelStates& out) {
   const WheelChannelState r = driver.right(), l = driver.left();
-  const bool r_new = r.has_sample && r.sequence != right_sequence_;
-  const bool l_new = l.has_sample && l.sequence != left_sequence_;
-  const bool due =
-      (r_new && l_new) || (r_new && !l.online(now_real_ns)) || (l_new && !r.online(now_real_ns));
-  if (!due) return false;
-  right_sequence_ = r.sequence;
-  left_sequence_ = l.sequence;
+  const WheelPairing pair = pairing_.update(markOf(r, now_real_ns), markOf(l, now_real_ns));
+  if (!pair.due) return false;
   toWheelStateMsg(r, tpr.right, now_real_ns, out.right);
   toWheelStateMsg(l, tpr.left, now_real_ns, out.left);
-  out.right.baseline = r.baselines != right_baselines_;
-  out.left.baseline = l.baselines != left_baselines_;
-  right_baselines_ = r.baselines;
-  left_baselines_ = l.baselines;
+  out.right.baseline = pair.right_baseline;
+  out.left.baseline = pair.left_baseline;
   out.header.stamp = std::max(out.right.stamp, out.left.stamp);
   return true;
 }

@@ -25,7 +25,7 @@
 #include "diff_drive_can/config/robot_parameters_yaml.h"
 #include "diff_drive_can/core/identification/bus_record.h"
 #include "diff_drive_can/core/identification/identification.h"
-#include "diff_drive_can/ros/wheel_state_conversion.h"
+#include "diff_drive_can/core/model/ticks_per_radian.h"
 
 using namespace diff_drive_can;
 
