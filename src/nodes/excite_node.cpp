@@ -26,20 +26,21 @@ namespace {
 
 /// The bag and the topics: every wheel state received and every voltage sent is recorded;
 /// the both-online wheel states feed the guard.
-struct ExciteIo {
+class ExciteIo {
+ public:
   ExciteIo(ros::NodeHandle& nh, rosbag::Bag& bag, ExcitationGuard& guard)
-      : bag(bag),
-        states_sub(nh.subscribe<WheelStates>(
+      : bag_(bag),
+        states_sub_(nh.subscribe<WheelStates>(
             "wheel_states", 100,
             [this, &guard](const WheelStates::ConstPtr& m) {
-              bag.write("wheel_states", ros::Time::now(), *m);
-              ++states;
+              bag_.write("wheel_states", ros::Time::now(), *m);
+              ++states_;
               if (!m->right.online || !m->left.online) return;
               guard.addWheelAngles(static_cast<int64_t>(m->header.stamp.toNSec()),
                                    Eigen::Vector2d(m->right.position, m->left.position),
                                    static_cast<int64_t>(ros::Time::now().toNSec()));
             })),
-        voltages_pub(nh.advertise<WheelVoltages>("wheel_voltages", 10)) {}
+        voltages_pub_(nh.advertise<WheelVoltages>("wheel_voltages", 10)) {}
 
   /// E [V] with Enable; disabled: 0 V, Enable = 0, Brake = 0 (the controllers coast).
   void send(const Eigen::Vector2d& E, bool enable) {
@@ -48,14 +49,16 @@ struct ExciteIo {
     v.right = enable ? E(0) : 0.0;
     v.left = enable ? E(1) : 0.0;
     v.enable = enable;
-    voltages_pub.publish(v);
-    bag.write("wheel_voltages", v.header.stamp, v);
+    voltages_pub_.publish(v);
+    bag_.write("wheel_voltages", v.header.stamp, v);
   }
+  uint64_t states() const { return states_; }  ///< wheel states received
 
-  rosbag::Bag& bag;
-  ros::Subscriber states_sub;
-  ros::Publisher voltages_pub;
-  uint64_t states = 0;
+ private:
+  rosbag::Bag& bag_;
+  ros::Subscriber states_sub_;
+  ros::Publisher voltages_pub_;
+  uint64_t states_ = 0;
 };
 
 /// Disabled voltages until both controllers' wheel states come; false after start_timeout.
@@ -110,7 +113,7 @@ int excite(ExciteIo& io, ExcitationGuard& guard, const VoltageExcitation& excita
           "excite: %5.1f/%.0f s  E = [%+5.2f %+5.2f] V  v = %+.2f m/s  w = %+.2f rad/s  "
           "(peaks %.2f m/s, %.2f rad/s)  %lu wheel states",
           t, duration, E(0), E(1), V(0), V(1), guard.peakLinear(), guard.peakAngular(),
-          static_cast<unsigned long>(io.states));
+          static_cast<unsigned long>(io.states()));
     }
     loop.sleep();
   }
@@ -151,6 +154,6 @@ int main(int argc, char** argv) {
   }
   bag.close();
   ROS_INFO("excite: %s %s (%lu wheel states)", rc == 0 ? "recorded" : "aborted; partial run in",
-           cfg.bag_path.c_str(), static_cast<unsigned long>(io.states));
+           cfg.bag_path.c_str(), static_cast<unsigned long>(io.states()));
   return rc;
 }
