@@ -816,7 +816,8 @@ def test_documented_programs_come_from_setup():
     programs = {}
     for doc, line, cmd, _ in documented_commands():
         word = cmd.split()[0]
-        if check_of(cmd) == "ubuntu_only" or word.endswith(".launch") or "/" in word:
+        if (any(re.search(rx, cmd) for rx, _ in NOT_RUNNABLE_HERE) or word.endswith(".launch")
+                or "/" in word):
             continue  # the Ubuntu route, a launch file, a program of this repository by path
         if os.path.exists(os.path.join(DEVEL_LIB, word)):
             continue  # a program of this package by name (`wheel_model --urdf ...`)

@@ -197,7 +197,7 @@ TEST(MotorSimTimeline, NextEventAndHeartbeats) {
   ASSERT_EQ(sim.heartbeatFrames(kT0, 12.0, frames), 2u);
   protocol::Heartbeat hb;
   ASSERT_EQ(protocol::decodeHeartbeat(frames[0], kRight, hb), protocol::CodecStatus::ok);
-  EXPECT_EQ(hb.state, protocol::ControllerState::boot);
+  EXPECT_EQ(hb.state, protocol::HeartbeatState::boot);
   EXPECT_TRUE(sim.groundTruthDue(kT0));
   EXPECT_EQ(takeAll(sim, kT0).size(), 2u);
   // Next: the sample at 5 ms (heartbeat at 100 ms, ground truth at 20 ms).

@@ -29,6 +29,7 @@ OdometryParameters params(double r_D = 0.05, double r_E = 0.05, double b = 0.3,
   p.geometry.r_E = r_E;
   p.geometry.b = b;
   p.velocity_window = window;
+  p.slip_variance_rate = 0.0;  // no slip term unless a test sets one (the node's default: 1e-5)
   return p;
 }
 

@@ -10,6 +10,14 @@
 
 namespace diff_drive_can {
 
+TwistLimiterParameters baseControllerLimits() {
+  TwistLimiterParameters p;
+  p.linear = SpeedLimiterParameters::symmetric(0.6, 0.8, 5.0);
+  p.angular = SpeedLimiterParameters::symmetric(2.0, 3.0, 20.0);
+  p.preserve_turning_radius = true;
+  return p;
+}
+
 std::vector<std::string> BaseControlLoopParameters::validate(const std::string& prefix) const {
   ParameterCheck c(prefix);
   c.atLeast("cmd_vel_timeout", cmd_vel_timeout, 0.0, "0: never times out");

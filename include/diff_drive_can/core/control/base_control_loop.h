@@ -53,8 +53,14 @@ const char* toString(LossReaction reaction);
 /// "brake" / "coast" → reaction; false for any other text.
 bool parseLossReaction(const std::string& text, LossReaction& reaction);
 
+/// config/base_controller.yaml's limits: |v| ≤ 0.6 m/s, |a| ≤ 0.8 m/s², |ω| ≤ 2 rad/s,
+/// |ω'| ≤ 3 rad/s², jerk limits off (5 m/s³, 20 rad/s³ when switched on), the turning radius
+/// kept when a velocity limit cuts in.
+TwistLimiterParameters baseControllerLimits();
+
 struct BaseControlLoopParameters {
-  TwistLimiterParameters limits;              ///< linear/x/*, angular/z/*
+  // The defaults are config/base_controller.yaml's (shipped_configuration_test checks).
+  TwistLimiterParameters limits = baseControllerLimits();  ///< linear/x/*, angular/z/*
   WheelSpeedControllerParameters controller;  ///< wheel_speed_controller/*
   double cmd_vel_timeout = 0.5;    ///< [s] older commands count as none, ≥ 0; 0: never times out
   double standstill_speed = 0.05;  ///< [rad/s] |W_meas| below this at a zero target is rest, > 0

@@ -96,14 +96,11 @@ class SpeedLimiter {
 
 /// Both axes of the body twist V = [v ω]ᵀ.
 struct TwistLimiterParameters {
-  // The defaults are config/base_controller.yaml's (closed_loop_simulation_test checks).
-  /// linear/x: [m/s], [m/s²], [m/s³]
-  SpeedLimiterParameters linear = SpeedLimiterParameters::symmetric(0.6, 0.8, 5.0);
-  /// angular/z: [rad/s], [rad/s²], [rad/s³]
-  SpeedLimiterParameters angular = SpeedLimiterParameters::symmetric(2.0, 3.0, 20.0);
+  SpeedLimiterParameters linear;   ///< linear/x: [m/s], [m/s²], [m/s³]
+  SpeedLimiterParameters angular;  ///< angular/z: [rad/s], [rad/s²], [rad/s³]
   /// When the velocity limit of either axis scales the command down, scale both axes by the
   /// same factor so the turning radius v/ω is kept (e.g. a full-speed arc stays that arc).
-  bool preserve_turning_radius = true;
+  bool preserve_turning_radius = false;
 
   /// Messages name `prefix` + "linear/x/..." and "angular/z/..." (parameter_check.h).
   std::vector<std::string> validate(const std::string& prefix = "") const;
