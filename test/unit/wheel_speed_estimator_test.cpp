@@ -175,7 +175,8 @@ namespace {
 /// phase) or never taken, the schedule restarting at the end with the counter paused.
 struct StallingWheel {
   static double speed(double t) { return t < 1.0 ? 6.0 : std::max(-0.3, 6.0 - 16.0 * (t - 1.0)); }
-  /// Runs 4 s; on_sample(t, e) after each frame the estimator took.
+  /// Runs 4 s; on_sample(t_sampled, e) after each frame the estimator took, with the time
+  /// that frame's sample was taken.
   template <typename OnSample>
   static void run(WheelSpeedEstimator& e, uint32_t seed, bool counted_drops, OnSample on_sample) {
     std::mt19937 rng(seed);
@@ -184,11 +185,11 @@ struct StallingWheel {
     double t = 0.0, phi = 0.0, next_sample = 0.0, next_stall = 0.5;
     uint8_t counter = 0;
     bool first = true;
-    auto send = [&](double phi_sampled, double stamp) {
+    auto send = [&](double phi_sampled, double sampled, double stamp) {
       e.add(std::floor(phi_sampled * kTicksPerRad) / kTicksPerRad, counter++,
             std::llround(1e9 * stamp), first);
       first = false;
-      on_sample(stamp, e);
+      on_sample(sampled, e);
     };
     while (t < 4.0) {
       if (t >= next_stall) {
@@ -209,11 +210,11 @@ struct StallingWheel {
           owed.clear();
           next_sample = t;
         }
-        for (const auto& o : owed) send(o.second, t);
+        for (const auto& o : owed) send(o.second, o.first, t);
         next_stall = t + between(rng);
       }
       if (t >= next_sample) {
-        send(phi, t);
+        send(phi, t, t);
         next_sample += T;
       }
       phi += speed(t) * dt;
@@ -250,7 +251,11 @@ TEST(WheelSpeedEstimator, RepeatedCounterPausesGiveNoSpeedOnceThePendingSamplesS
   // The counter pauses at every stall, faster than kPauseConfirm frames confirm each pause:
   // the speed from the last on-time sample would go stale while the wheel brakes (it read
   // +0.08 rad/s for −0.3 over 0.6 s). Once the samples after the last on-time one span more
-  // than `gap`, there is no speed; whatever speed is given is right at the time it claims.
+  // than `gap`, there is no speed. Whatever speed is given was the wheel's speed at most `gap`
+  // before the time it claims (a paused counter undercounts the pending samples' time, so
+  // until the pause is confirmed the lag is the window's only): within the true speeds of
+  // [t − lag − gap, t − lag], ± the window's curvature error.
+  const double gap = WheelSpeedEstimatorParameters().gap;
   for (uint32_t seed = 1; seed <= 8; ++seed) {
     WheelSpeedEstimator e;
     int invalid_after_start = 0;
@@ -259,8 +264,13 @@ TEST(WheelSpeedEstimator, RepeatedCounterPausesGiveNoSpeedOnceThePendingSamplesS
         if (t > 0.5) ++invalid_after_start;
         return;
       }
-      EXPECT_NEAR(est.speed(), StallingWheel::speed(t - est.lag()), 0.2)
-          << "seed " << seed << ", t " << t;
+      double lo = 1e9, hi = -1e9;
+      for (double s = 0.0; s <= gap; s += 1e-3) {
+        lo = std::min(lo, StallingWheel::speed(t - est.lag() - s));
+        hi = std::max(hi, StallingWheel::speed(t - est.lag() - s));
+      }
+      EXPECT_GE(est.speed(), lo - 0.2) << "seed " << seed << ", t " << t;
+      EXPECT_LE(est.speed(), hi + 0.2) << "seed " << seed << ", t " << t;
     });
     EXPECT_GT(e.pauses(), 0u) << "seed " << seed;
     EXPECT_GT(invalid_after_start, 0) << "seed " << seed;

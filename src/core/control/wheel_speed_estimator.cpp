@@ -156,10 +156,11 @@ void WheelSpeedEstimator::updateSpeed(std::size_t last) {
   }
   if (newest_rx_s - (floor_ + period_ * n_end_rel) > params_.gap) return;
   speed_ = snp / snn / period_;
-  // The slope is the speed at the window's mean sample n̄ = n_end + n_mean, sampled at
-  // floor + T̂·n̄: the lag is from there to the newest receipt (half the window, plus the delay
-  // a burst or a late frame adds).
-  lag_ = newest_rx_s - (floor_ + period_ * (n_end_rel + n_mean));
+  // The slope is the speed at the window's mean sample n̄ = n_end + n_mean: it lags the newest
+  // sample by T̂·(n_newest − n̄), the window's own lag (half of it, plus pending samples). Not
+  // the delivery delay: the loop predicts the lag away with the reference's acceleration, a
+  // prediction for the window's few milliseconds, not for a frame a stall kept back.
+  lag_ = period_ * (static_cast<double>(at(size_ - 1).n - n_end) - n_mean);
   valid_ = std::isfinite(speed_);
   if (!valid_) speed_ = 0.0;
 }

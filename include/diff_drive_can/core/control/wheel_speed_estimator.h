@@ -79,7 +79,7 @@ class WheelSpeedEstimator {
 
   bool valid() const { return valid_; }    ///< speed() and lag() hold a measurement
   double speed() const { return speed_; }  ///< [rad/s], 0 unless valid()
-  /// [s] speed() is the speed this long before the newest frame's receive stamp
+  /// [s] speed() is the speed this long before the newest sample was taken
   double lag() const { return lag_; }
   bool periodKnown() const { return period_ > 0.0; }
   double period() const { return period_; }        ///< T̂ [s], 0 until known
