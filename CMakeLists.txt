@@ -44,6 +44,8 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIR})
 # loop, controller, feedback plausibility, identification, simulator, CAN protocol). Eigen only.
 add_library(diff_drive_can_core
   src/core/control/base_control_loop.cpp
+  src/core/control/loop_input.cpp
+  src/core/control/period_scheduler.cpp
   src/core/control/speed_limiter.cpp
   src/core/control/wheel_speed_controller.cpp
   src/core/control/wheel_speed_estimator.cpp
@@ -64,6 +66,7 @@ add_library(diff_drive_can_core
   src/core/model/state_equation.cpp
   src/core/model/wheel_constraints.cpp
   src/core/odometry/odometry.cpp
+  src/core/odometry/odometry_report.cpp
   src/core/odometry/wheel_angle_feed.cpp
   src/core/odometry/wheel_states_pairing.cpp
   src/core/parameter_check.cpp
@@ -96,10 +99,12 @@ target_link_libraries(diff_drive_can_socketcan diff_drive_can_core)
 # Layer 3: ROS glue shared by the nodes (parameters, URDF from robot_description, messages,
 # the live parameters of cfg/BaseController.cfg).
 add_library(diff_drive_can_ros
+  src/ros/base_controller_diagnostics.cpp
   src/ros/drive_geometry_config.cpp
   src/ros/excite_config.cpp
   src/ros/loop_reconfigure.cpp
   src/ros/node_config.cpp
+  src/ros/wheel_feedback_input.cpp
   src/ros/wheel_state_conversion.cpp)
 target_include_directories(diff_drive_can_ros PUBLIC ${catkin_INCLUDE_DIRS})
 add_dependencies(diff_drive_can_ros ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
@@ -150,15 +155,18 @@ catkin_install_python(PROGRAMS
 if(CATKIN_ENABLE_TESTING)
   # Unit tests of the core, its loaders and the CAN layer: test/unit/<name>.cpp → gtest <name>.
   foreach(name
-      base_control_loop_test bus_record_test can_dbc_test can_protocol_test closed_loop_simulation_test
+      base_control_loop_test base_controller_diagnostics_test base_controller_settings_test
+      bus_record_test can_dbc_test can_protocol_test closed_loop_simulation_test
       dynamics_test efforts_test excitation_guard_test
-      feedback_plausibility_test identification_test kinematics_test model_clock_test
-      motor_driver_test motor_sim_timeline_test
-      odometry_test online_identification_test parameter_check_test robot_constraints_test
+      feedback_plausibility_test identification_test kinematics_test link_outages_test
+      loop_input_test model_clock_test motor_driver_test motor_sim_timeline_test
+      odometry_report_test odometry_test online_identification_test parameter_check_test
+      period_scheduler_test robot_constraints_test
       robot_parameters_test shipped_configuration_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
       state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
+      wheel_feedback_input_test
       wheel_speed_controller_test wheel_speed_estimator_test wheel_state_conversion_test
       wheel_states_pairing_test)
     catkin_add_gtest(${name} test/unit/${name}.cpp)
@@ -175,6 +183,13 @@ if(CATKIN_ENABLE_TESTING)
   # The ROS glue's message building (no master): the library and the generated messages.
   add_dependencies(wheel_state_conversion_test ${PROJECT_NAME}_generate_messages_cpp)
   target_link_libraries(wheel_state_conversion_test diff_drive_can_ros)
+  # base_controller's diagnostics, settings checks and both nodes' feedback input: the ROS
+  # glue without a master.
+  foreach(name base_controller_diagnostics_test base_controller_settings_test
+               wheel_feedback_input_test)
+    add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${PROJECT_NAME}_gencfg)
+    target_link_libraries(${name} diff_drive_can_ros)
+  endforeach()
   # The live parameters' names and conversions against the generated BaseControllerConfig.
   # Identification from bus times, end to end on vcan0 (roslaunch identify.launch inside it).
   catkin_add_gtest(identify_bus_times_test test/unit/identify_bus_times_test.cpp)

@@ -1,5 +1,6 @@
 // Conversions between BaseControllerConfig (cfg/BaseController.cfg) and the loop's parameter
-// set, and the reconfigure names of its keys (loop_reconfigure.h).
+// set, the reconfigure names of its keys, the decision on a request and the server
+// (loop_reconfigure.h).
 #include "diff_drive_can/ros/loop_reconfigure.h"
 
 #include <sstream>
@@ -127,6 +128,60 @@ std::string describe(const BaseControlLoopParameters& p) {
     << ", open_loop = " << p.controller.open_loop << ", cmd_vel_timeout = " << p.cmd_vel_timeout
     << ", standstill_speed = " << p.standstill_speed;
   return s.str();
+}
+
+ReconfigureOutcome LoopReconfigureRequests::handle(BaseControllerConfig& config,
+                                                   std::string& text) {
+  BaseControlLoopParameters candidate = fromConfig(config);
+  candidate.on_controller_loss = in_effect_.on_controller_loss;  // a start-up parameter
+  const std::vector<std::string> errors = validateReconfigured(candidate);
+  text.clear();
+  if (!errors.empty()) {
+    for (const std::string& e : errors) text += (text.empty() ? "" : "; ") + e;
+    config = toConfig(in_effect_);
+    return ReconfigureOutcome::refused;
+  }
+  config = toConfig(candidate);
+  const std::string values = describe(candidate);
+  if (started_ && values == describe(in_effect_)) return ReconfigureOutcome::unchanged;
+  in_effect_ = candidate;
+  buffer_.publish(candidate);
+  text = values;
+  const bool first = !started_;
+  started_ = true;
+  return first ? ReconfigureOutcome::first : ReconfigureOutcome::reconfigured;
+}
+
+LoopReconfigure::LoopReconfigure(const ros::NodeHandle& pnh,
+                                 const BaseControlLoopParameters& in_effect,
+                                 ParameterDoubleBuffer<BaseControlLoopParameters>& buffer)
+    : requests_(in_effect, buffer), spinner_(1, &queue_) {
+  ros::NodeHandle nh(pnh);
+  nh.setCallbackQueue(&queue_);
+  server_.reset(new dynamic_reconfigure::Server<BaseControllerConfig>(mutex_, nh));
+  {
+    // The server starts from the cfg's defaults (or stale ~linear_x_* keys of an earlier
+    // run): show the loaded set before the first callback instead.
+    boost::recursive_mutex::scoped_lock lock(mutex_);
+    server_->updateConfig(toConfig(requests_.inEffect()));
+  }
+  server_->setCallback([this](BaseControllerConfig& c, uint32_t) { onRequest(c); });
+  spinner_.start();
+}
+
+LoopReconfigure::~LoopReconfigure() { spinner_.stop(); }
+
+void LoopReconfigure::onRequest(BaseControllerConfig& config) {
+  std::string text;
+  const ReconfigureOutcome outcome = requests_.handle(config, text);
+  if (outcome == ReconfigureOutcome::refused) {
+    ROS_WARN("base_controller: reconfiguration refused, the values in effect are kept: %s",
+             text.c_str());
+  } else if (outcome != ReconfigureOutcome::unchanged) {
+    ROS_INFO("base_controller: %s from the next control period: %s",
+             outcome == ReconfigureOutcome::reconfigured ? "reconfigured" : "live parameters",
+             text.c_str());
+  }
 }
 
 }  // namespace diff_drive_can

@@ -1,7 +1,8 @@
 // The live parameters (cfg/BaseController.cfg) against the loop's set: every field goes
 // through BaseControllerConfig and back, the cfg's defaults are the code's, every key that
 // validate() can name has a parameter of that reconfigure name, and the ranges the server
-// clamps to accept every value the start-up accepts.
+// clamps to accept every value the start-up accepts. The decision on a request
+// (LoopReconfigureRequests): the first set, a change, the same values again, a refusal.
 #include "diff_drive_can/ros/loop_reconfigure.h"
 
 #include <gtest/gtest.h>
@@ -114,4 +115,49 @@ TEST(LoopReconfigure, TheRangesAcceptWhatTheStartUpAccepts) {
   BaseControlLoopParameters p;
   p.controller.kp = p.controller.ki = p.cmd_vel_timeout = 0.0;
   EXPECT_TRUE(p.validate().empty());  // the ranges' lower ends are valid start-up values
+}
+
+TEST(LoopReconfigureRequests, FirstSetThenChangesUnchangedAndRefused) {
+  ParameterDoubleBuffer<BaseControlLoopParameters> buffer;
+  BaseControlLoopParameters loaded = unusual();
+  loaded.on_controller_loss = LossReaction::coast;
+  LoopReconfigureRequests requests(loaded, buffer);
+  std::string text;
+  // The server's first callback: the loaded set, handed over as the live set.
+  BaseControllerConfig c = toConfig(loaded);
+  EXPECT_EQ(requests.handle(c, text), ReconfigureOutcome::first);
+  EXPECT_EQ(text, describe(loaded));
+  EXPECT_EQ(buffer.published(), 1u);
+  // The same values again: nothing to hand over, nothing to say.
+  EXPECT_EQ(requests.handle(c, text), ReconfigureOutcome::unchanged);
+  EXPECT_TRUE(text.empty());
+  EXPECT_EQ(buffer.published(), 1u);
+  // A change: published; on_controller_loss (a start-up parameter) stays as loaded.
+  c.kp = 1.5;
+  EXPECT_EQ(requests.handle(c, text), ReconfigureOutcome::reconfigured);
+  EXPECT_EQ(buffer.published(), 2u);
+  BaseControlLoopParameters taken;
+  ASSERT_TRUE(buffer.take(taken));
+  EXPECT_EQ(taken.controller.kp, 1.5);
+  EXPECT_EQ(taken.on_controller_loss, LossReaction::coast);
+  EXPECT_EQ(requests.inEffect().controller.kp, 1.5);
+  // An invalid set: refused whole, the server shows the values in effect again.
+  c.kp = 2.5;
+  c.linear_x_min_velocity = 0.5;  // must be <= 0
+  EXPECT_EQ(requests.handle(c, text), ReconfigureOutcome::refused);
+  EXPECT_NE(text.find("linear_x_min_velocity = 0.5 must be"), std::string::npos) << text;
+  EXPECT_EQ(c.kp, 1.5);
+  EXPECT_EQ(c.linear_x_min_velocity, loaded.limits.linear.min_velocity);
+  EXPECT_EQ(buffer.published(), 2u);
+}
+
+TEST(LoopReconfigureRequests, ARefusedFirstRequestLeavesTheFirstAcceptedOneFirst) {
+  ParameterDoubleBuffer<BaseControlLoopParameters> buffer;
+  LoopReconfigureRequests requests(unusual(), buffer);
+  std::string text;
+  BaseControllerConfig c = toConfig(unusual());
+  c.standstill_speed = -1.0;  // must be > 0
+  EXPECT_EQ(requests.handle(c, text), ReconfigureOutcome::refused);
+  EXPECT_EQ(requests.handle(c, text), ReconfigureOutcome::first);  // c holds the loaded set
+  EXPECT_EQ(buffer.published(), 1u);
 }
