@@ -91,8 +91,9 @@ TEST(OdometryReport, PoseCovarianceLayout) {
   for (int i : {2, 3, 4}) EXPECT_EQ(m[7 * i], kUnobservedVariance);
   EXPECT_EQ(m[6 * 2 + 0], 0.0);  // no cross terms with z
   // A fixed diagonal replaces everything.
-  const std::array<double, 36> f = reportedPoseCovariance(P, {0.1, 0.2, 0.3, 0.4, 0.5, 0.6});
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(f[7 * i], 0.1 * (i + 1)) << i;
+  const std::vector<double> fixed{0.1, 0.2, 0.3, 0.4, 0.5, 0.6};
+  const std::array<double, 36> f = reportedPoseCovariance(P, fixed);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(f[7 * i], fixed[i]) << i;
   EXPECT_EQ(f[1], 0.0);
   EXPECT_EQ(f[5], 0.0);
 }
