@@ -10,6 +10,8 @@
 #include <cmath>
 #include <memory>
 
+#include "../support/controller_frames.h"
+
 using namespace diff_drive_can;
 
 namespace {
@@ -86,19 +88,15 @@ class DriverSource : public ::testing::Test {
     robot_.motor_left.gear_ratio = 10.0;
     tpr_ = std::make_unique<TicksPerRadian>(robot_, 2048.0);
   }
-  void heartbeat(uint8_t node, int64_t t) {
-    protocol::Heartbeat hb;
-    hb.state = protocol::HeartbeatState::enabled;
+  void heartbeat(uint8_t node, int64_t t,
+                 protocol::HeartbeatState state = protocol::HeartbeatState::enabled) {
     CanFrame f;
-    ASSERT_EQ(protocol::encodeHeartbeat(node, hb, f), protocol::CodecStatus::ok);
+    ASSERT_TRUE(test::heartbeatFrame(node, f, state));
     driver_->processFrame(f, t);
   }
   void feedback(uint8_t node, int32_t ticks, uint8_t counter, int64_t t) {
-    protocol::EncoderFeedback fb;
-    fb.ticks = ticks;
-    fb.counter = counter;
     CanFrame f;
-    ASSERT_EQ(protocol::encodeFeedback(node, fb, f), protocol::CodecStatus::ok);
+    ASSERT_TRUE(test::feedbackFrame(node, ticks, counter, f));
     driver_->processFrame(f, t);
   }
   std::unique_ptr<MotorDriver> driver_;
@@ -138,11 +136,7 @@ TEST_F(DriverSource, ARestartedControllerRestartsItsOwnWheelOnly) {
   ASSERT_TRUE(in.measured().valid()[0] && in.measured().valid()[1]);
   // The right controller reports a boot: its next sample is a baseline (its count restarted).
   const int64_t t = kT0 + k * kPeriod;
-  protocol::Heartbeat boot;
-  boot.state = protocol::HeartbeatState::boot;
-  CanFrame f;
-  ASSERT_EQ(protocol::encodeHeartbeat(1, boot, f), protocol::CodecStatus::ok);
-  driver_->processFrame(f, t);
+  heartbeat(1, t, protocol::HeartbeatState::boot);
   feedback(1, 0, 0, t);
   feedback(2, 10 * k, static_cast<uint8_t>(k), t);
   in.add(*driver_, *tpr_);
