@@ -13,33 +13,33 @@ namespace diff_drive_can {
 
 const char* toString(UrdfStatus status) {
   switch (status) {
-    case UrdfStatus::kOk:
+    case UrdfStatus::ok:
       return "ok";
-    case UrdfStatus::kParseError:
+    case UrdfStatus::parse_error:
       return "parse error";
-    case UrdfStatus::kBadBaseFrame:
+    case UrdfStatus::bad_base_frame:
       return "bad base frame";
-    case UrdfStatus::kMissingJoint:
+    case UrdfStatus::missing_joint:
       return "missing joint";
-    case UrdfStatus::kBadJointType:
+    case UrdfStatus::bad_joint_type:
       return "bad joint type";
-    case UrdfStatus::kNotRigid:
+    case UrdfStatus::not_rigid:
       return "wheel not rigidly attached";
-    case UrdfStatus::kNoWheelGeometry:
+    case UrdfStatus::no_wheel_geometry:
       return "no wheel geometry";
-    case UrdfStatus::kBadWheelSize:
+    case UrdfStatus::bad_wheel_size:
       return "bad wheel size";
-    case UrdfStatus::kBadWheelGeometry:
+    case UrdfStatus::bad_wheel_geometry:
       return "bad wheel geometry";
-    case UrdfStatus::kBadAxis:
+    case UrdfStatus::bad_axis:
       return "bad axis";
-    case UrdfStatus::kNotCoaxial:
+    case UrdfStatus::not_coaxial:
       return "wheels not coaxial";
-    case UrdfStatus::kSwappedWheels:
+    case UrdfStatus::swapped_wheels:
       return "wheels swapped";
-    case UrdfStatus::kNotOnGround:
+    case UrdfStatus::not_on_ground:
       return "wheels not on one ground plane";
-    case UrdfStatus::kNotDifferentialDrive:
+    case UrdfStatus::not_differential_drive:
       return "not a differential drive";
   }
   return "unknown";
@@ -206,30 +206,30 @@ UrdfResult readDriveWheel(const urdf::ModelInterface& model, const Kinematics& k
   const JointPtr joint = model.getJoint(joint_name);
   if (!joint) {
     msg << "joint '" << joint_name << "' not found in URDF robot '" << model.getName() << "'";
-    return fail<UrdfResult>(UrdfStatus::kMissingJoint, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::missing_joint, joint_name, msg.str());
   }
   if (!rotates(joint)) {
     msg << "joint '" << joint_name << "' is " << jointTypeName(joint->type)
         << ", a wheel joint must be continuous or revolute";
-    return fail<UrdfResult>(UrdfStatus::kBadJointType, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::bad_joint_type, joint_name, msg.str());
   }
   for (const JointPtr& j : kin.path(joint->parent_link_name)) {
     if (j->type == urdf::Joint::FIXED) continue;
     msg << "joint '" << j->name << "' between base frame '" << kin.base() << "' and wheel joint '"
         << joint_name << "' is " << jointTypeName(j->type) << ", expected fixed";
-    return fail<UrdfResult>(UrdfStatus::kNotRigid, j->name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::not_rigid, j->name, msg.str());
   }
   const Eigen::Vector3d axis_joint = toVector(joint->axis);
   if (!(axis_joint.norm() > tol)) {
     msg << "joint '" << joint_name << "' has a zero axis";
-    return fail<UrdfResult>(UrdfStatus::kBadAxis, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::bad_axis, joint_name, msg.str());
   }
   const urdf::LinkConstSharedPtr link = model.getLink(joint->child_link_name);
   const WheelShape shape = link ? wheelShape(*link) : WheelShape{};
   if (!shape.found) {
     msg << "link '" << joint->child_link_name << "' of joint '" << joint_name
         << "' has no collision cylinder or sphere to take the wheel radius from";
-    return fail<UrdfResult>(UrdfStatus::kNoWheelGeometry, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::no_wheel_geometry, joint_name, msg.str());
   }
   const char* kind = shape.sphere ? "sphere" : "cylinder";
   if (!(shape.radius > 0.0) || !std::isfinite(shape.radius) ||
@@ -238,7 +238,7 @@ UrdfResult readDriveWheel(const urdf::ModelInterface& model, const Kinematics& k
         << "') has radius " << shape.radius << " m";
     if (!shape.sphere) msg << " and length " << shape.length << " m";
     msg << ", both must be > 0";
-    return fail<UrdfResult>(UrdfStatus::kBadWheelSize, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::bad_wheel_size, joint_name, msg.str());
   }
   // The joint frame is the child link frame (at zero angle).
   const Eigen::Vector3d a_link = axis_joint.normalized();
@@ -247,12 +247,12 @@ UrdfResult readDriveWheel(const urdf::ModelInterface& model, const Kinematics& k
   if (eccentricity > tol) {
     msg << "collision " << kind << " of link '" << link->name << "' is " << eccentricity
         << " m off the axis of joint '" << joint_name << "'";
-    return fail<UrdfResult>(UrdfStatus::kBadWheelGeometry, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::bad_wheel_geometry, joint_name, msg.str());
   }
   if (!shape.sphere && shape.T_link_shape.linear().col(2).cross(a_link).norm() > tol) {
     msg << "collision cylinder of link '" << link->name << "' is not along the axis "
         << formatVector(a_link) << " of joint '" << joint_name << "'";
-    return fail<UrdfResult>(UrdfStatus::kBadWheelGeometry, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::bad_wheel_geometry, joint_name, msg.str());
   }
   const Eigen::Isometry3d T_base_link = kin.pose(link->name);
   wheel->joint = joint_name;
@@ -264,7 +264,7 @@ UrdfResult readDriveWheel(const urdf::ModelInterface& model, const Kinematics& k
   if (std::abs(wheel->axis.z()) > tol) {
     msg << "axis of joint '" << joint_name << "' is " << formatVector(wheel->axis)
         << " in base frame '" << kin.base() << "', not horizontal";
-    return fail<UrdfResult>(UrdfStatus::kBadAxis, joint_name, msg.str());
+    return fail<UrdfResult>(UrdfStatus::bad_axis, joint_name, msg.str());
   }
   // Centre velocity q̇·a × (r·ẑ) = q̇·r·[a_y, −a_x, 0]: forward when q̇·a_y > 0.
   wheel->joint_to_seed = wheel->axis.y() >= 0.0 ? 1.0 : -1.0;
@@ -279,7 +279,7 @@ bool parse(const std::string& xml, urdf::ModelInterfaceSharedPtr* model, UrdfRes
     error->message = std::string("URDF not readable: ") + e.what();
   }
   if (*model) return true;
-  error->status = UrdfStatus::kParseError;
+  error->status = UrdfStatus::parse_error;
   if (error->message.empty()) error->message = "URDF not readable (urdfdom parseURDF failed)";
   return false;
 }
@@ -292,11 +292,11 @@ UrdfDiffDriveGeometry diffDriveGeometryFromUrdf(const urdf::ModelInterface& mode
                                                 const UrdfOptions& options) {
   using R = UrdfDiffDriveGeometry;
   std::ostringstream msg;
-  if (!model.getRoot()) return fail<R>(UrdfStatus::kParseError, "", "URDF has no root link");
+  if (!model.getRoot()) return fail<R>(UrdfStatus::parse_error, "", "URDF has no root link");
   const std::string base = options.base_frame.empty() ? model.getRoot()->name : options.base_frame;
   if (!model.getLink(base)) {
     msg << "base frame '" << base << "' is not a link of URDF robot '" << model.getName() << "'";
-    return fail<R>(UrdfStatus::kBadBaseFrame, base, msg.str());
+    return fail<R>(UrdfStatus::bad_base_frame, base, msg.str());
   }
   const Kinematics kin(model, base);
   const double tol = options.tolerance;
@@ -311,7 +311,7 @@ UrdfDiffDriveGeometry diffDriveGeometryFromUrdf(const urdf::ModelInterface& mode
   if (D.axis.cross(E.axis).norm() > tol) {
     msg << "axis " << formatVector(E.axis) << " of joint '" << E.joint
         << "' is not parallel to axis " << formatVector(D.axis) << " of joint '" << D.joint << "'";
-    return fail<R>(UrdfStatus::kBadAxis, E.joint, msg.str());
+    return fail<R>(UrdfStatus::bad_axis, E.joint, msg.str());
   }
   // Contact points: the centres projected on the ground plane (vertical wheel planes).
   const Eigen::Vector2d c_D = D.centre.head<2>(), c_E = E.centre.head<2>();
@@ -322,24 +322,24 @@ UrdfDiffDriveGeometry diffDriveGeometryFromUrdf(const urdf::ModelInterface& mode
     msg << "wheels of joints '" << D.joint << "' and '" << E.joint << "' are not coaxial: the "
         << "contact point of '" << E.joint << "' is " << off_axle << " m off the axle of '"
         << D.joint << "'";
-    return fail<R>(UrdfStatus::kNotCoaxial, E.joint, msg.str());
+    return fail<R>(UrdfStatus::not_coaxial, E.joint, msg.str());
   }
   if (std::abs(a.y()) < 1.0 - tol) {
     msg << "axle of joints '" << D.joint << "' and '" << E.joint << "' runs along "
         << formatVector(D.axis) << ", not along the y axis of base frame '" << base
         << "' (x must point forward)";
-    return fail<R>(UrdfStatus::kBadAxis, D.joint, msg.str());
+    return fail<R>(UrdfStatus::bad_axis, D.joint, msg.str());
   }
   if (u.y() < 0.0) {
     msg << "right wheel joint '" << D.joint << "' (y = " << c_D.y() << " m) is left of left "
         << "wheel joint '" << E.joint << "' (y = " << c_E.y() << " m): swapped joint names?";
-    return fail<R>(UrdfStatus::kSwappedWheels, D.joint, msg.str());
+    return fail<R>(UrdfStatus::swapped_wheels, D.joint, msg.str());
   }
   const double ground_D = D.centre.z() - D.radius, ground_E = E.centre.z() - E.radius;
   if (std::abs(ground_D - ground_E) > options.ground_tolerance) {
     msg << "wheels of joints '" << D.joint << "' and '" << E.joint << "' touch the ground at "
         << "z = " << ground_D << " m and " << ground_E << " m in base frame '" << base << "'";
-    return fail<R>(UrdfStatus::kNotOnGround, E.joint, msg.str());
+    return fail<R>(UrdfStatus::not_on_ground, E.joint, msg.str());
   }
   g.geometry.r_D = D.radius;
   g.geometry.r_E = E.radius;
@@ -373,7 +373,7 @@ UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::
   for (const UrdfWheel* uw : {&m.drive.right, &m.drive.left}) {
     Wheel w;
     w.name = uw->joint;
-    w.type = WheelType::kFixedStandard;
+    w.type = WheelType::fixed_standard;
     w.r = uw->radius;
     const double side = uw == &m.drive.right ? -1.0 : 1.0;
     const Eigen::Vector2d contact = m.drive.axle_centre + side * half_b * Eigen::Vector2d::UnitY();
@@ -411,7 +411,7 @@ UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::
       msg << "collision " << (shape.sphere ? "sphere" : "cylinder") << " of support link '"
           << link->name << "' (joint '" << source << "') has radius " << shape.radius
           << " m, must be > 0";
-      return fail<UrdfWheelModel>(UrdfStatus::kBadWheelSize, source, msg.str());
+      return fail<UrdfWheelModel>(UrdfStatus::bad_wheel_size, source, msg.str());
     }
     Wheel w;
     w.name = source;
@@ -429,7 +429,7 @@ UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::
     }
     if (!rolls || (!swivel && named)) {
       // A ball, a slider, or a castor whose swivel is not modelled: α free, no constraint.
-      w.type = WheelType::kSpherical;
+      w.type = WheelType::spherical;
       w = placeWheel(w, centre, 0.0);
       w.alpha = 0.0;  // free; 0 for the listing
       m.wheels.push_back(w);
@@ -440,11 +440,11 @@ UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::
     if (axis.cross(cylinder_axis).norm() > tol) {
       msg << "collision cylinder of link '" << link->name << "' is not along the axis "
           << formatVector(axis) << " of joint '" << source << "'";
-      return fail<UrdfWheelModel>(UrdfStatus::kBadWheelGeometry, source, msg.str());
+      return fail<UrdfWheelModel>(UrdfStatus::bad_wheel_geometry, source, msg.str());
     }
     const double psi = std::atan2(axis.y(), axis.x());
     if (!swivel) {
-      w.type = WheelType::kFixedStandard;  // rolls about its joint, cannot steer
+      w.type = WheelType::fixed_standard;  // rolls about its joint, cannot steer
       m.wheels.push_back(placeWheel(w, centre, psi));
       m.sources.push_back(source);
       continue;
@@ -457,10 +457,10 @@ UrdfWheelModel wheelModelFromUrdf(const urdf::ModelInterface& model, const std::
     if (std::abs(offset.dot(e_ax)) > tol) {
       msg << "castor wheel of joint '" << source << "' is " << offset.dot(e_ax)
           << " m beside the plane through its swivel joint '" << swivel->name << "'";
-      return fail<UrdfWheelModel>(UrdfStatus::kBadWheelGeometry, source, msg.str());
+      return fail<UrdfWheelModel>(UrdfStatus::bad_wheel_geometry, source, msg.str());
     }
     const double d = offset.dot(e_roll);
-    w.type = std::abs(d) <= tol ? WheelType::kSteeredStandard : WheelType::kCastor;
+    w.type = std::abs(d) <= tol ? WheelType::steered_standard : WheelType::castor;
     m.wheels.push_back(placeCastor(w, A, psi, std::abs(d) <= tol ? 0.0 : d));
     m.sources.push_back(source);
   }
@@ -506,14 +506,14 @@ UrdfDiffDriveCheck checkDifferentialDrive(const UrdfWheelModel& model) {
         << "·ᴿq' = 0 to the drive axle's: δ_m = " << check.mobility.delta_m
         << ", a differential drive has δ_m = 2";
     static_cast<UrdfResult&>(check) =
-        fail<UrdfResult>(UrdfStatus::kNotDifferentialDrive, model.sources[i], msg.str());
+        fail<UrdfResult>(UrdfStatus::not_differential_drive, model.sources[i], msg.str());
     return check;
   }
   if (check.mobility.delta_m != 2) {  // unreachable after the coaxial check; kept as a guard
     std::ostringstream msg;
     msg << "δ_m = " << check.mobility.delta_m << ", a differential drive has δ_m = 2";
     static_cast<UrdfResult&>(check) =
-        fail<UrdfResult>(UrdfStatus::kNotDifferentialDrive, model.drive.right.joint, msg.str());
+        fail<UrdfResult>(UrdfStatus::not_differential_drive, model.drive.right.joint, msg.str());
   }
   return check;
 }

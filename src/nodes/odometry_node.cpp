@@ -94,7 +94,7 @@ class OdometryNode {
     const OdometryStatus st =
         feed_.add(odometry_, phi, stamp_real_ns, m->right.baseline || m->left.baseline,
                   m->right.online && m->left.online);
-    if (st == OdometryStatus::kNonFiniteInput) {
+    if (st == OdometryStatus::non_finite_input) {
       ROS_WARN_THROTTLE(1.0, "odometry: non-finite wheel positions skipped");
       return;
     }
@@ -107,7 +107,7 @@ class OdometryNode {
     const std::array<bool, 2> valid = feedback_.measured().valid();
     const OdometryReport report = odometryReport(
         odometry_, st, stamp_real_ns, feedback_.measured().speeds(), valid[0] && valid[1]);
-    if (st == OdometryStatus::kHeld) {
+    if (st == OdometryStatus::held) {
       ROS_WARN_THROTTLE(1.0, "odometry: a wheel is missing (right %s, left %s): pose held",
                         m->right.online ? "online" : "OFFLINE",
                         m->left.online ? "online" : "OFFLINE");

@@ -39,8 +39,8 @@ bool loadDriveGeometry(const ros::NodeHandle& nh, DriveGeometry& out) {
 
   double separation = 0, radius = 0, separation_mult = 1, radius_mult = 1, right_mult = 1,
          left_mult = 1;
-  bool ok = readPositive(drive, "wheel_separation", 0.0, separation, true);
-  ok = readPositive(drive, "wheel_radius", 0.0, radius, true) && ok;
+  bool ok = readNonNegative(drive, "wheel_separation", 0.0, separation);
+  ok = readNonNegative(drive, "wheel_radius", 0.0, radius) && ok;
   ok = readPositive(drive, "wheel_separation_multiplier", 1.0, separation_mult) && ok;
   ok = readPositive(drive, "wheel_radius_multiplier", 1.0, radius_mult) && ok;
   ok = readPositive(drive, "right_wheel_radius_multiplier", 1.0, right_mult) && ok;

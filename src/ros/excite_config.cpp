@@ -25,7 +25,7 @@ bool loadExciteConfig(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, int
   ok = readPositive(pnh, "period", ex.period, ex.period) && ok;
   ok = readPositive(pnh, "min_frequency", ex.min_frequency, ex.min_frequency) && ok;
   ok = readPositive(pnh, "max_frequency", ex.max_frequency, ex.max_frequency) && ok;
-  ok = readPositive(pnh, "fade_time", ex.fade_time, ex.fade_time, true) && ok;
+  ok = readNonNegative(pnh, "fade_time", ex.fade_time, ex.fade_time) && ok;
   guard.fade_time = ex.fade_time;
   double a_max = 0, alpha_max = 0;
   ok = readPositive(pnh, "limits/linear/x/max_velocity", 0.6, guard.max_linear_velocity) && ok;

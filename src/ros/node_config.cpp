@@ -77,10 +77,18 @@ bool reportInvalid(const std::vector<std::string>& errors) {
 }
 
 bool readPositive(const ros::NodeHandle& nh, const std::string& name, double default_value,
-                  double& value, bool zero_ok) {
+                  double& value) {
   value = readParam(nh, name, default_value);
   ParameterCheck c(keyPrefix(nh));
-  zero_ok ? c.nonNegative(name, value) : c.positive(name, value);
+  c.positive(name, value);
+  return reportInvalid(c.errors());
+}
+
+bool readNonNegative(const ros::NodeHandle& nh, const std::string& name, double default_value,
+                     double& value) {
+  value = readParam(nh, name, default_value);
+  ParameterCheck c(keyPrefix(nh));
+  c.nonNegative(name, value);
   return reportInvalid(c.errors());
 }
 
@@ -158,12 +166,15 @@ bool loadLoopParameters(const ros::NodeHandle& pnh, BaseControlLoopParameters& p
   p.stop_time = readParam(pnh, "stop_time", p.stop_time);
   readAxisLimits(pnh, "linear/x", p.limits.linear);
   readAxisLimits(pnh, "angular/z", p.limits.angular);
-  p.limits.preserve_turning_radius = readParam(pnh, "preserve_turning_radius", false);
+  p.limits.preserve_turning_radius =
+      readParam(pnh, "preserve_turning_radius", p.limits.preserve_turning_radius);
   p.controller.kp = readParam(pnh, "wheel_speed_controller/kp", p.controller.kp);
   p.controller.ki = readParam(pnh, "wheel_speed_controller/ki", p.controller.ki);
-  p.controller.open_loop = readParam(pnh, "wheel_speed_controller/open_loop", false);
+  p.controller.open_loop =
+      readParam(pnh, "wheel_speed_controller/open_loop", p.controller.open_loop);
   ParameterCheck reaction(keyPrefix(pnh));
-  const std::string loss = readParam<std::string>(pnh, "on_controller_loss", "brake");
+  const std::string loss =
+      readParam<std::string>(pnh, "on_controller_loss", toString(p.on_controller_loss));
   if (!parseLossReaction(loss, p.on_controller_loss)) {
     reaction.fail("on_controller_loss", "'" + loss + "'", "brake or coast");
   }
@@ -218,12 +229,12 @@ bool loadBaseControllerSettings(const ros::NodeHandle& nh, const ros::NodeHandle
   }
   ok = loadDriveGeometry(nh, c.drive) && ok;
   ok = loadIdentifiedDynamics(nh, c.identified, c.M_identified, c.B_identified) && ok;
-  ok = readPositive(pnh, "control_rate", 100.0, c.control_rate) && ok;
+  ok = readPositive(pnh, "control_rate", c.control_rate, c.control_rate) && ok;
   c.measured.window = readParam(pnh, "measured_velocity_window", c.measured.window);
   c.measured.min_samples = readParam(pnh, "measured_velocity_min_samples", c.measured.min_samples);
   c.measured.gap = c.link.feedback_timeout;  // a wheel silent this long is offline: a gap
   ok = reportInvalid(c.validateMeasured(keyPrefix(pnh))) && ok;
-  c.publish_cmd = readParam(pnh, "publish_cmd", false);
+  c.publish_cmd = readParam(pnh, "publish_cmd", c.publish_cmd);
   c.realtime_priority = readParam(pnh, "realtime_priority", 0);
   ok = loadLoopParameters(pnh, c.loop) && ok;
   ok = reportInvalid(
@@ -252,11 +263,11 @@ bool loadOdometrySettings(const ros::NodeHandle& nh, const ros::NodeHandle& pnh,
   params.geometry = c.drive.geometry;
   // velocity_window and slip_variance_rate are checked with the rest by params.validate().
   params.velocity_window = readParam(pnh, "velocity_window", params.velocity_window);
-  params.slip_variance_rate = readParam(pnh, "slip_variance_rate", 1e-5);
+  params.slip_variance_rate = readParam(pnh, "slip_variance_rate", params.slip_variance_rate);
   c.odom_frame = stripLeadingSlash(readParam<std::string>(pnh, "odom_frame_id", c.odom_frame));
   c.base_frame = stripLeadingSlash(readParam<std::string>(pnh, "base_frame_id", c.base_frame));
   c.enable_tf = readParam(pnh, "enable_odom_tf", c.enable_tf);
-  ok = readPositive(pnh, "path_period", c.path_period, c.path_period, true) && ok;
+  ok = readNonNegative(pnh, "path_period", c.path_period, c.path_period) && ok;
   c.path_length = readParam(pnh, "path_length", c.path_length);
   ok = readDiagonal(pnh, "pose_covariance_diagonal", c.pose_cov) && ok;
   ok = readDiagonal(pnh, "twist_covariance_diagonal", c.twist_cov) && ok;

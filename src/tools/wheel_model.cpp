@@ -87,8 +87,8 @@ void printModel(const std::vector<Wheel>& wheels, double tolerance) {
   };
   for (size_t i = 0; i < wheels.size(); ++i) {
     const Wheel& w = wheels[i];
-    const bool swedish = w.type == WheelType::kSwedish, castor = w.type == WheelType::kCastor;
-    const bool spherical = w.type == WheelType::kSpherical;
+    const bool swedish = w.type == WheelType::swedish, castor = w.type == WheelType::castor;
+    const bool spherical = w.type == WheelType::spherical;
     std::printf("  %-2zu %-20s %-9s %8s %8s %8s %8s %8s %8s %8s  %s\n", i, w.name.c_str(),
                 toString(w.type), field(true, w.l).c_str(), field(true, degrees(w.phi)).c_str(),
                 field(!spherical, degrees(w.alpha)).c_str(),
@@ -141,7 +141,7 @@ void printModel(const std::vector<Wheel>& wheels, double tolerance) {
   const ForwardKinematicsMap fk = forwardKinematicsMap(wheels);
   std::printf("\nforward kinematics R_q' = F*w_r, q' = I_R_R(theta)*R_q', w_r = [%s]\n",
               nameList(wheels, fk.measured_wheels).c_str());
-  if (fk.status != KinematicsStatus::kOk) {
+  if (fk.status != KinematicsStatus::ok) {
     std::printf("  %s: %s\n", toString(fk.status), fk.message.c_str());
   }
   printMatrix("F", fk.F);
@@ -167,8 +167,8 @@ bool readFile(const std::string& path, std::string* text) {
 }
 
 bool parseType(const std::string& s, WheelType* type) {
-  for (WheelType t : {WheelType::kFixedStandard, WheelType::kSteeredStandard, WheelType::kCastor,
-                      WheelType::kSwedish, WheelType::kSpherical}) {
+  for (WheelType t : {WheelType::fixed_standard, WheelType::steered_standard, WheelType::castor,
+                      WheelType::swedish, WheelType::spherical}) {
     if (s == toString(t)) {
       *type = t;
       return true;

@@ -110,9 +110,9 @@ TEST_F(NodeConfig, ReadPositiveRefusesWithOneMessageNamingTheFullKey) {
   EXPECT_EQ(capture().fatal(), std::vector<std::string>{"/positive/zero = 0 must be > 0"});
   capture().clear();
   // zero_ok: 0 passes, a negative value is refused with the ≥ rule.
-  EXPECT_TRUE(readPositive(nh, "zero", 1.0, v, true));
+  EXPECT_TRUE(readNonNegative(nh, "zero", 1.0, v));
   EXPECT_EQ(v, 0.0);
-  EXPECT_FALSE(readPositive(nh, "negative", 1.0, v, true));
+  EXPECT_FALSE(readNonNegative(nh, "negative", 1.0, v));
   EXPECT_EQ(capture().fatal(), std::vector<std::string>{"/positive/negative = -1.5 must be >= 0"});
 }
 

@@ -43,7 +43,7 @@ TEST(OdometryReport, HeldPoseKeepsTheStampOfItsLastIntegratedSample) {
   // A sample 30 ms later with a wheel offline: held; the report keeps kT0 + 20 ms.
   const int64_t t = kT0 + 50 * kMs;
   const OdometryStatus st = d.feed.add(d.odometry, Eigen::Vector2d(0.4, 0.4), t, false, false);
-  ASSERT_EQ(st, OdometryStatus::kHeld);
+  ASSERT_EQ(st, OdometryStatus::held);
   const OdometryReport r = odometryReport(d.odometry, st, t, Eigen::Vector2d(9.0, 9.0), true);
   EXPECT_EQ(r.stamp_ns, kT0 + 20 * kMs);
   EXPECT_FALSE(r.twist_known);
@@ -55,7 +55,7 @@ TEST(OdometryReport, TwistFromTheTimedWheelSpeedsWhenIntegratedAndValid) {
   Driven d;
   const int64_t t = kT0 + 30 * kMs;
   const OdometryStatus st = d.feed.add(d.odometry, Eigen::Vector2d(0.3, 0.3), t, false);
-  ASSERT_EQ(st, OdometryStatus::kUpdated);
+  ASSERT_EQ(st, OdometryStatus::updated);
   // W = (2, 1) rad/s: v = r(W_D + W_E)/2 = 0.05·3/2 = 0.075 m/s, ω = r(W_D − W_E)/b
   // = 0.05/0.3 = 0.1667 rad/s.
   const Eigen::Vector2d W(2.0, 1.0);
@@ -71,7 +71,7 @@ TEST(OdometryReport, TwistFromTheTimedWheelSpeedsWhenIntegratedAndValid) {
   EXPECT_TRUE(r.twist_known);
   // A baseline sample: valid speeds are not used either; the sample's stamp.
   const OdometryStatus b = d.feed.add(d.odometry, Eigen::Vector2d(5.0, 5.0), t + kMs, true);
-  ASSERT_EQ(b, OdometryStatus::kBaselineSet);
+  ASSERT_EQ(b, OdometryStatus::baseline_set);
   r = odometryReport(d.odometry, b, t + kMs, W, true);
   EXPECT_EQ(r.stamp_ns, t + kMs);
   EXPECT_NEAR(r.V(0), d.odometry.linear(), kTol);

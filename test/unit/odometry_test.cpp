@@ -72,9 +72,9 @@ TEST(Odometry, ConstantIncrementsDriveTheClosedFormCircle) {
   for (const Case& c : cases) {
     Odometry odom(params(c.r_D, c.r_E, c.b));
     odom.resetPose(c.x0, c.y0, c.th0);
-    ASSERT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::kBaselineSet);
+    ASSERT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::baseline_set);
     for (int k = 1; k <= N; ++k) {
-      ASSERT_EQ(odom.update(c.dphi_D, c.dphi_E, k * kMs), OdometryStatus::kUpdated);
+      ASSERT_EQ(odom.update(c.dphi_D, c.dphi_E, k * kMs), OdometryStatus::updated);
     }
     const double ds = (c.r_D * c.dphi_D + c.r_E * c.dphi_E) / 2.0;
     const double dth = (c.r_D * c.dphi_D - c.r_E * c.dphi_E) / c.b;
@@ -196,7 +196,7 @@ TEST(Odometry, FirstSampleOnlySetsTheBaseline) {
   Odometry odom(params());
   odom.resetPose(1.0, 2.0, 0.5);
   EXPECT_FALSE(odom.hasBaseline());
-  EXPECT_EQ(odom.update(1234.5, -987.0, 10 * kMs), OdometryStatus::kBaselineSet);
+  EXPECT_EQ(odom.update(1234.5, -987.0, 10 * kMs), OdometryStatus::baseline_set);
   EXPECT_TRUE(odom.hasBaseline());
   EXPECT_EQ(odom.x(), 1.0);
   EXPECT_EQ(odom.y(), 2.0);
@@ -204,7 +204,7 @@ TEST(Odometry, FirstSampleOnlySetsTheBaseline) {
   EXPECT_EQ(odom.linear(), 0.0);
   EXPECT_EQ(odom.twistDelay(), 0.0);
   // Next sample: 0.01 rad on both wheels = 5e-4 m along θ = 0.5, in 1 ms → 0.5 m/s.
-  EXPECT_EQ(odom.update(0.01, 0.01, 11 * kMs), OdometryStatus::kUpdated);
+  EXPECT_EQ(odom.update(0.01, 0.01, 11 * kMs), OdometryStatus::updated);
   EXPECT_NEAR(odom.x(), 1.0 + 5e-4 * std::cos(0.5), 1e-15);
   EXPECT_NEAR(odom.y(), 2.0 + 5e-4 * std::sin(0.5), 1e-15);
   EXPECT_NEAR(odom.linear(), 0.5, kTwistTol);
@@ -212,14 +212,14 @@ TEST(Odometry, FirstSampleOnlySetsTheBaseline) {
   // Encoder counters restart: clearBaseline(), the next sample re-baselines, pose kept.
   const double x = odom.x(), y = odom.y();
   odom.clearBaseline();
-  EXPECT_EQ(odom.update(-5000.0, 3.0, 12 * kMs), OdometryStatus::kBaselineSet);
+  EXPECT_EQ(odom.update(-5000.0, 3.0, 12 * kMs), OdometryStatus::baseline_set);
   EXPECT_EQ(odom.x(), x);
   EXPECT_EQ(odom.y(), y);
   EXPECT_EQ(odom.linear(), 0.0);
   // setBaseline() explicitly: the next sample integrates from that stamp.
   Odometry explicit_baseline(params());
   explicit_baseline.setBaseline(0);
-  EXPECT_EQ(explicit_baseline.update(0.02, 0.02, 2 * kMs), OdometryStatus::kUpdated);
+  EXPECT_EQ(explicit_baseline.update(0.02, 0.02, 2 * kMs), OdometryStatus::updated);
   EXPECT_NEAR(explicit_baseline.x(), 1e-3, 1e-15);
   EXPECT_NEAR(explicit_baseline.linear(), 0.5, kTwistTol);
 }
@@ -229,20 +229,20 @@ TEST(Odometry, DuplicateStampsKeepTheDistanceAndNonFiniteSamplesAreSkipped) {
   odom.update(0.0, 0.0, 0);
   odom.update(0.01, 0.01, 1 * kMs);  // 5e-4 m in 1 ms
   // A duplicate stamp with motion: integrated into the pose, no division by 0 in the twist.
-  EXPECT_EQ(odom.update(0.01, 0.01, 1 * kMs), OdometryStatus::kNonIncreasingStamp);
+  EXPECT_EQ(odom.update(0.01, 0.01, 1 * kMs), OdometryStatus::non_increasing_stamp);
   EXPECT_NEAR(odom.x(), 1e-3, 1e-15);
   EXPECT_NEAR(odom.linear(), 0.5, kTwistTol);
   EXPECT_EQ(odom.stamp(), 1 * kMs);
   // Going back in time: same.
-  EXPECT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::kNonIncreasingStamp);
+  EXPECT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::non_increasing_stamp);
   // The next regular sample counts all of it: (3 × 5e-4 m)/2 ms over the window.
-  EXPECT_EQ(odom.update(0.01, 0.01, 2 * kMs), OdometryStatus::kUpdated);
+  EXPECT_EQ(odom.update(0.01, 0.01, 2 * kMs), OdometryStatus::updated);
   EXPECT_NEAR(odom.linear(), 1.5e-3 / 2e-3, kTwistTol);
   // NaN or inf: skipped entirely.
   const double x = odom.x(), v = odom.linear();
-  EXPECT_EQ(odom.update(std::nan(""), 0.01, 3 * kMs), OdometryStatus::kNonFiniteInput);
+  EXPECT_EQ(odom.update(std::nan(""), 0.01, 3 * kMs), OdometryStatus::non_finite_input);
   EXPECT_EQ(odom.update(0.01, std::numeric_limits<double>::infinity(), 3 * kMs),
-            OdometryStatus::kNonFiniteInput);
+            OdometryStatus::non_finite_input);
   EXPECT_EQ(odom.x(), x);
   EXPECT_EQ(odom.linear(), v);
   EXPECT_EQ(odom.stamp(), 2 * kMs);
@@ -377,7 +377,7 @@ TEST(Odometry, PoseCovarianceMatchesThePlainPropagationOverRandomSteps) {
     };
     Odometry odom(p);
     odom.resetPose(0.4, -1.2, 2.9);
-    ASSERT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::kBaselineSet);
+    ASSERT_EQ(odom.update(0.0, 0.0, 0), OdometryStatus::baseline_set);
     Eigen::Matrix3d P_ref = readingCovariance(odom.heading());
     int64_t t = 0;
     int large_turns = 0, straight = 0;
@@ -421,8 +421,8 @@ TEST(Odometry, PoseCovarianceMatchesThePlainPropagationOverRandomSteps) {
       straight += d(1) == 0.0 && ds != 0.0;
 
       const OdometryStatus status = odom.update(dphi_D, dphi_E, t);
-      ASSERT_TRUE(status == OdometryStatus::kUpdated ||
-                  status == OdometryStatus::kNonIncreasingStamp);
+      ASSERT_TRUE(status == OdometryStatus::updated ||
+                  status == OdometryStatus::non_increasing_stamp);
       const Eigen::Matrix3d P = odom.poseCovariance();
       const Eigen::Matrix3d R = P_ref + readingCovariance(odom.heading());
       for (int i = 0; i < 3; ++i) {
@@ -478,23 +478,23 @@ TEST(WheelAngleFeed, IncrementsOfAbsoluteAnglesBaselinesAndSkippedNaN) {
   Odometry odometry(params());
   WheelAngleFeed feed;
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(100.0, 100.0), 0, false),
-            OdometryStatus::kBaselineSet);  // the first sample is a baseline even unflagged
+            OdometryStatus::baseline_set);  // the first sample is a baseline even unflagged
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(102.0, 102.0), 10 * kMs, false),
-            OdometryStatus::kUpdated);
+            OdometryStatus::updated);
   EXPECT_NEAR(odometry.x(), 0.1, kPoseTol);
   // A NaN sample is skipped: the next one integrates from 102 rad, so 104 adds 0.1 m.
   const double nan = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(nan, 103.0), 20 * kMs, false),
-            OdometryStatus::kNonFiniteInput);
+            OdometryStatus::non_finite_input);
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(104.0, 104.0), 30 * kMs, false),
-            OdometryStatus::kUpdated);
+            OdometryStatus::updated);
   EXPECT_NEAR(odometry.x(), 0.2, kPoseTol);
   // A restart to 0 rad flagged baseline: no jump of −104 rad·r, the pose stays.
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(0.0, 0.0), 40 * kMs, true),
-            OdometryStatus::kBaselineSet);
+            OdometryStatus::baseline_set);
   EXPECT_NEAR(odometry.x(), 0.2, kPoseTol);
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(2.0, 2.0), 50 * kMs, false),
-            OdometryStatus::kUpdated);
+            OdometryStatus::updated);
   EXPECT_NEAR(odometry.x(), 0.3, kPoseTol);
 }
 
@@ -510,13 +510,13 @@ TEST(WheelAngleFeed, AMissingWheelHoldsThePoseAndTheGapIsIntegratedWhole) {
   ASSERT_NEAR(odometry.x(), 0.1, kPoseTol);
   for (int k = 2; k <= 4; ++k) {
     EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(2.0 * k, 2.0), k * 10 * kMs, false, false),
-              OdometryStatus::kHeld);
+              OdometryStatus::held);
     EXPECT_TRUE(feed.holding());
     EXPECT_NEAR(odometry.x(), 0.1, kPoseTol);
     EXPECT_NEAR(odometry.heading(), 0.0, kPoseTol);
   }
   EXPECT_EQ(feed.add(odometry, Eigen::Vector2d(10.0, 10.0), 50 * kMs, false, true),
-            OdometryStatus::kUpdated);
+            OdometryStatus::updated);
   EXPECT_FALSE(feed.holding());
   EXPECT_NEAR(odometry.x(), 0.5, kPoseTol);
   EXPECT_NEAR(odometry.y(), 0.0, kPoseTol);

@@ -41,28 +41,27 @@ Wheel wheelAt(WheelType type, const std::string& name, double x, double y, doubl
 }
 
 Wheel castorAt(const std::string& name, double x, double y, double psi, double d, double r = 0.03) {
-  return placeCastor(makeWheel(WheelType::kCastor, name, 0, 0, 0, r), Eigen::Vector2d(x, y), psi,
-                     d);
+  return placeCastor(makeWheel(WheelType::castor, name, 0, 0, 0, r), Eigen::Vector2d(x, y), psi, d);
 }
 
 Wheel swedishAt(const std::string& name, double x, double y, double psi, double beta,
                 double r = 0.05, double r_rp = 0.01) {
-  Wheel w = wheelAt(WheelType::kSwedish, name, x, y, psi, r);
+  Wheel w = wheelAt(WheelType::swedish, name, x, y, psi, r);
   w.beta = beta;
   w.r_rp = r_rp;
   return w;
 }
 
 Wheel spherical(const std::string& name, double x, double y, double r = 0.025) {
-  Wheel w = wheelAt(WheelType::kSpherical, name, x, y, 0.0, r);
+  Wheel w = wheelAt(WheelType::spherical, name, x, y, 0.0, r);
   w.omega_r_measured = false;
   return w;
 }
 
 /// The seed's example: right φ = −90°, α = 180°; left φ = 90°, α = 0°; l = b/2.
 std::vector<Wheel> seedDiffDrive(const DiffDriveGeometry& g) {
-  return {makeWheel(WheelType::kFixedStandard, "right", g.b / 2, deg(-90), deg(180), g.r_D),
-          makeWheel(WheelType::kFixedStandard, "left", g.b / 2, deg(90), deg(0), g.r_E)};
+  return {makeWheel(WheelType::fixed_standard, "right", g.b / 2, deg(-90), deg(180), g.r_D),
+          makeWheel(WheelType::fixed_standard, "left", g.b / 2, deg(90), deg(0), g.r_E)};
 }
 
 /// Measured wheel speeds for `wheels` from an inverse-kinematics solution.
@@ -81,15 +80,15 @@ Eigen::Vector3d randomTwist() {
 
 /// Inverse then forward kinematics reproduce every commanded q' at every heading.
 void expectRoundTrip(const std::vector<Wheel>& wheels) {
-  ASSERT_EQ(forwardKinematicsMap(wheels).status, KinematicsStatus::kOk)
+  ASSERT_EQ(forwardKinematicsMap(wheels).status, KinematicsStatus::ok)
       << forwardKinematicsMap(wheels).message;
   for (int k = 0; k < kRandomTrials; ++k) {
     const double theta = uniform(-M_PI, M_PI);
     const Eigen::Vector3d q_dot = randomTwist();
     const InverseKinematics ik = inverseKinematics(wheels, theta, q_dot);
-    ASSERT_EQ(ik.status, KinematicsStatus::kOk) << "residual " << ik.residual_norm;
+    ASSERT_EQ(ik.status, KinematicsStatus::ok) << "residual " << ik.residual_norm;
     const ForwardKinematics fk = forwardKinematics(wheels, theta, measuredSpeeds(wheels, ik));
-    EXPECT_EQ(fk.status, KinematicsStatus::kOk) << "residual " << fk.residual_norm;
+    EXPECT_EQ(fk.status, KinematicsStatus::ok) << "residual " << fk.residual_norm;
     EXPECT_TRUE(fk.q_dot.isApprox(q_dot, kSolveTol))
         << fk.q_dot.transpose() << " vs " << q_dot.transpose();
   }
@@ -128,7 +127,7 @@ TEST(RobotConstraints, SeedDifferentialDriveForwardKinematics) {
     const double theta = uniform(-M_PI, M_PI);
     const Eigen::Vector2d W(uniform(-30, 30), uniform(-30, 30));  // [ω_D ω_E]
     const ForwardKinematics fk = forwardKinematics(wheels, theta, W);
-    ASSERT_EQ(fk.status, KinematicsStatus::kOk);
+    ASSERT_EQ(fk.status, KinematicsStatus::ok);
     // Seed: q' = [cosθ(r_Dω_D + r_Eω_E)/2, sinθ(r_Dω_D + r_Eω_E)/2, (r_Dω_D − r_Eω_E)/b].
     const double sum = g.r_D * W(0) + g.r_E * W(1), diff = g.r_D * W(0) - g.r_E * W(1);
     EXPECT_NEAR(fk.q_dot(0), std::cos(theta) * sum / 2, 1e-12);
@@ -145,7 +144,7 @@ TEST(RobotConstraints, SeedDifferentialDriveMapAndMobility) {
   const DiffDriveGeometry g{0.05, 0.05, 0.30};
   const std::vector<Wheel> wheels = seedDiffDrive(g);
   const ForwardKinematicsMap map = forwardKinematicsMap(wheels);
-  ASSERT_EQ(map.status, KinematicsStatus::kOk);
+  ASSERT_EQ(map.status, KinematicsStatus::ok);
   // F = [[r_D/2, r_E/2], [0, 0], [r_D/b, −r_E/b]]: rows ᴿx' and θ' are ᵛT_W, ᴿy' = 0.
   Eigen::MatrixXd F(3, 2);
   F << T_VW(g).row(0), 0, 0, T_VW(g).row(1);
@@ -167,7 +166,7 @@ TEST(RobotConstraints, DifferentialDriveSidewaysMotionViolatesBothSlidingRows) {
   // √(0.3² + 0.3²) = 0.3·√2; the rolling rows give ω_D = (0.2 + 0.15·0.5)/0.05 = 5.5 rad/s,
   // ω_E = (0.2 − 0.075)/0.05 = 2.5 rad/s.
   const InverseKinematics ik = inverseKinematics(wheels, 0.0, Eigen::Vector3d(0.2, 0.3, 0.5));
-  EXPECT_EQ(ik.status, KinematicsStatus::kInconsistent);
+  EXPECT_EQ(ik.status, KinematicsStatus::inconsistent);
   EXPECT_NEAR(ik.residual_norm, 0.3 * std::sqrt(2.0), 1e-12);
   EXPECT_NEAR(ik.rates[0].omega_r, 5.5, 1e-12);
   EXPECT_NEAR(ik.rates[1].omega_r, 2.5, 1e-12);
@@ -202,7 +201,7 @@ TEST(RobotConstraints, CastorInverseKinematicsMatchesItsRows) {
   const Eigen::Vector3d q_dot_R(0.3, -0.1, 0.4);
   const WheelConstraintRows rows = wheelConstraintRows(c, 0.0);
   const InverseKinematics ik = inverseKinematics({c}, 0.0, q_dot_R);
-  EXPECT_EQ(ik.status, KinematicsStatus::kOk);
+  EXPECT_EQ(ik.status, KinematicsStatus::ok);
   EXPECT_NEAR(ik.rates[0].omega_r, rows.rolling.a.dot(q_dot_R) / c.r, 1e-12);
   EXPECT_NEAR(ik.rates[0].alpha_dot, -rows.sliding.a.dot(q_dot_R) / c.d, 1e-12);
 }
@@ -212,7 +211,7 @@ TEST(RobotConstraints, ThreeSwedishWheelsAt120DegreesAreOmnidirectional) {
   // [sinφ, −cosφ, −l] are independent, the rollers take the radial motion (ω_rp free).
   std::vector<Wheel> wheels;
   for (double phi_deg : {0.0, 120.0, 240.0}) {
-    Wheel w = makeWheel(WheelType::kSwedish, "sw" + std::to_string(int(phi_deg)), 0.2, deg(phi_deg),
+    Wheel w = makeWheel(WheelType::swedish, "sw" + std::to_string(int(phi_deg)), 0.2, deg(phi_deg),
                         0.0, 0.04);
     w.r_rp = 0.008;
     wheels.push_back(w);
@@ -252,8 +251,8 @@ TEST(RobotConstraints, MecanumRollerSpeedsFromTheContactPointAtRest) {
   const double sign[] = {-1, +1, +1, -1};  // tanβ per wheel
   const InverseKinematics forward = inverseKinematics(wheels, 0.0, Eigen::Vector3d(0.1, 0, 0));
   const InverseKinematics sideways = inverseKinematics(wheels, 0.0, Eigen::Vector3d(0, 0.1, 0));
-  ASSERT_EQ(forward.status, KinematicsStatus::kOk);
-  ASSERT_EQ(sideways.status, KinematicsStatus::kOk);
+  ASSERT_EQ(forward.status, KinematicsStatus::ok);
+  ASSERT_EQ(sideways.status, KinematicsStatus::ok);
   for (size_t i = 0; i < wheels.size(); ++i) {
     EXPECT_NEAR(forward.rates[i].omega_r, 2.0, 1e-12) << wheels[i].name;
     EXPECT_NEAR(forward.rates[i].omega_rp, 0.0, 1e-12) << wheels[i].name;
@@ -262,14 +261,14 @@ TEST(RobotConstraints, MecanumRollerSpeedsFromTheContactPointAtRest) {
   }
   // Forward kinematics from the sideways wheel speeds: ᴿq' = [0 0.1 0] and the same rollers.
   const ForwardKinematicsMap map = forwardKinematicsMap(wheels);
-  ASSERT_EQ(map.status, KinematicsStatus::kOk) << map.message;
+  ASSERT_EQ(map.status, KinematicsStatus::ok) << map.message;
   ASSERT_EQ(map.Z.rows(), 4);
   const Eigen::Vector4d omega(-2.0, 2.0, 2.0, -2.0);
   EXPECT_TRUE((map.F * omega).isApprox(Eigen::Vector3d(0, 0.1, 0), kSolveTol));
   EXPECT_TRUE(
       (map.Z * omega).isApprox(Eigen::Vector4d::Constant(0.1 * std::sqrt(2.0) / r_rp), kSolveTol));
   const ForwardKinematics fk = forwardKinematics(wheels, 0.0, omega);
-  EXPECT_EQ(fk.status, KinematicsStatus::kOk);
+  EXPECT_EQ(fk.status, KinematicsStatus::ok);
   EXPECT_TRUE(fk.zeta.isApprox(map.Z * omega, kSolveTol));
   expectRoundTrip(wheels);
 }
@@ -282,7 +281,7 @@ TEST(RobotConstraints, SwedishBeta90WheelsConstrainLikeFixedWheels) {
   std::vector<Wheel> wheels = seedDiffDrive(g);
   const Mobility fixed = mobility(wheels);
   for (Wheel& w : wheels) {
-    w.type = WheelType::kSwedish;
+    w.type = WheelType::swedish;
     w.beta = deg(90);
     w.r_rp = 0.01;
   }
@@ -293,7 +292,7 @@ TEST(RobotConstraints, SwedishBeta90WheelsConstrainLikeFixedWheels) {
   EXPECT_NEAR((swedish.allowed_motions - fixed.allowed_motions).norm(), 0.0, 1e-12);
   // A sideways motion is refused by the Swedish wheels too: residual √2·|ᴿy'|.
   const InverseKinematics ik = inverseKinematics(wheels, 0.0, Eigen::Vector3d(0, 0.1, 0));
-  EXPECT_EQ(ik.status, KinematicsStatus::kInconsistent);
+  EXPECT_EQ(ik.status, KinematicsStatus::inconsistent);
   EXPECT_NEAR(ik.residual_norm, 0.1 * std::sqrt(2.0), 1e-12);
 }
 
@@ -306,8 +305,8 @@ TEST(RobotConstraints, BicycleHasOneDegreeOfMobilityForEverySteeringAngle) {
   for (double delta_deg = -60; delta_deg <= 60; delta_deg += 7.5) {
     const double delta = deg(delta_deg);
     const std::vector<Wheel> bike = {
-        wheelAt(WheelType::kFixedStandard, "rear", 0, 0, deg(90), 0.35),
-        wheelAt(WheelType::kSteeredStandard, "front", L, 0, deg(90) + delta, 0.35)};
+        wheelAt(WheelType::fixed_standard, "rear", 0, 0, deg(90), 0.35),
+        wheelAt(WheelType::steered_standard, "front", L, 0, deg(90) + delta, 0.35)};
     const Mobility m = mobility(bike);
     EXPECT_EQ(m.delta_m, 1) << delta_deg;
     EXPECT_EQ(m.delta_s, 1) << delta_deg;
@@ -318,9 +317,9 @@ TEST(RobotConstraints, BicycleHasOneDegreeOfMobilityForEverySteeringAngle) {
     // forward kinematics gives the motion back.
     const Eigen::Vector3d q_dot = 3.0 * m.allowed_motions.col(0);
     const InverseKinematics ik = inverseKinematics(bike, 0.0, q_dot);
-    EXPECT_EQ(ik.status, KinematicsStatus::kOk);
+    EXPECT_EQ(ik.status, KinematicsStatus::ok);
     const ForwardKinematics fk = forwardKinematics(bike, 0.0, measuredSpeeds(bike, ik));
-    EXPECT_EQ(fk.status, KinematicsStatus::kOk);
+    EXPECT_EQ(fk.status, KinematicsStatus::ok);
     EXPECT_TRUE(fk.q_dot.isApprox(q_dot, kSolveTol));
   }
 }
@@ -330,10 +329,10 @@ namespace {
 /// Rear fixed wheels at (0, ±w/2), front steered wheels at (L, ±w/2) steered by δ_L, δ_R.
 std::vector<Wheel> car(double L, double w, double delta_left, double delta_right) {
   return {
-      wheelAt(WheelType::kFixedStandard, "rear_left", 0, w / 2, deg(90), 0.3),
-      wheelAt(WheelType::kFixedStandard, "rear_right", 0, -w / 2, deg(90), 0.3),
-      wheelAt(WheelType::kSteeredStandard, "front_left", L, w / 2, deg(90) + delta_left, 0.3),
-      wheelAt(WheelType::kSteeredStandard, "front_right", L, -w / 2, deg(90) + delta_right, 0.3)};
+      wheelAt(WheelType::fixed_standard, "rear_left", 0, w / 2, deg(90), 0.3),
+      wheelAt(WheelType::fixed_standard, "rear_right", 0, -w / 2, deg(90), 0.3),
+      wheelAt(WheelType::steered_standard, "front_left", L, w / 2, deg(90) + delta_left, 0.3),
+      wheelAt(WheelType::steered_standard, "front_right", L, -w / 2, deg(90) + delta_right, 0.3)};
 }
 
 }  // namespace
@@ -354,7 +353,7 @@ TEST(RobotConstraints, AckermannCarHasOneDegreeOfMobility) {
     EXPECT_TRUE(m.allowed_motions.isApprox(Eigen::Vector3d(1, 0, 1 / R), 1e-12));
     const Eigen::Vector3d q_dot = 5.0 * m.allowed_motions.col(0);
     const InverseKinematics ik = inverseKinematics(wheels, 0.3, inertialFromRobot(0.3) * q_dot);
-    EXPECT_EQ(ik.status, KinematicsStatus::kOk) << ik.residual_norm;
+    EXPECT_EQ(ik.status, KinematicsStatus::ok) << ik.residual_norm;
   }
 }
 
@@ -376,16 +375,16 @@ TEST(RobotConstraints, WrongSteeringPairBlocksEveryMotion) {
   for (int k = 0; k < kRandomTrials; ++k) {
     const Eigen::Vector3d q_dot_R = randomTwist();
     const InverseKinematics ik = inverseKinematics(wheels, 0.0, q_dot_R);
-    EXPECT_EQ(ik.status, KinematicsStatus::kInconsistent);
+    EXPECT_EQ(ik.status, KinematicsStatus::inconsistent);
     EXPECT_NEAR(ik.residual_norm, (m.C_1 * q_dot_R).norm(), 1e-12);
     EXPECT_GE(ik.residual_norm, sigma_min * q_dot_R.norm() * (1 - 1e-12));
 
     Eigen::VectorXd omega(4);
     omega << uniform(1, 10), uniform(1, 10), uniform(1, 10), uniform(1, 10);
     const ForwardKinematics fk = forwardKinematics(wheels, 0.0, omega);
-    EXPECT_EQ(fk.status, KinematicsStatus::kInconsistent);
+    EXPECT_EQ(fk.status, KinematicsStatus::inconsistent);
   }
-  EXPECT_EQ(inverseKinematics(wheels, 0.0, Eigen::Vector3d::Zero()).status, KinematicsStatus::kOk);
+  EXPECT_EQ(inverseKinematics(wheels, 0.0, Eigen::Vector3d::Zero()).status, KinematicsStatus::ok);
 }
 
 TEST(RobotConstraints, SphericalWheelFollowsTheMotion) {
@@ -393,29 +392,29 @@ TEST(RobotConstraints, SphericalWheelFollowsTheMotion) {
   // [0.1 − 1·0, 0 + 1·(−0.2)] = [0.1, −0.2]; α turns e_roll onto it, ω_r = √0.05/r ≥ 0.
   const Wheel s = spherical("ball", -0.2, 0.0, 0.02);
   const InverseKinematics ik = inverseKinematics({s}, 0.0, Eigen::Vector3d(0.1, 0, 1));
-  EXPECT_EQ(ik.status, KinematicsStatus::kOk);
+  EXPECT_EQ(ik.status, KinematicsStatus::ok);
   EXPECT_NEAR(ik.rates[0].omega_r, std::sqrt(0.05) / 0.02, 1e-12);
   const double psi = s.phi + ik.alpha[0];
   EXPECT_NEAR(std::sin(psi), 0.1 / std::sqrt(0.05), 1e-12);
   EXPECT_NEAR(-std::cos(psi), -0.2 / std::sqrt(0.05), 1e-12);
   EXPECT_EQ(mobility({s}).delta_m, 3);
-  EXPECT_EQ(forwardKinematicsMap({s}).status, KinematicsStatus::kUnderdetermined);
+  EXPECT_EQ(forwardKinematicsMap({s}).status, KinematicsStatus::underdetermined);
 }
 
 TEST(RobotConstraints, ForwardKinematicsRefusesBadInput) {
   std::vector<Wheel> wheels = seedDiffDrive({0.05, 0.05, 0.30});
   EXPECT_EQ(forwardKinematics(wheels, 0.0, Eigen::VectorXd::Zero(3)).status,
-            KinematicsStatus::kInvalidInput);
+            KinematicsStatus::invalid_input);
   EXPECT_EQ(forwardKinematics(wheels, 0.0, Eigen::Vector2d(NAN, 1)).status,
-            KinematicsStatus::kInvalidInput);
+            KinematicsStatus::invalid_input);
   wheels[0].r = -0.05;
-  EXPECT_EQ(forwardKinematicsMap(wheels).status, KinematicsStatus::kInvalidInput);
+  EXPECT_EQ(forwardKinematicsMap(wheels).status, KinematicsStatus::invalid_input);
   EXPECT_NE(forwardKinematicsMap(wheels).message.find("'right'"), std::string::npos);
   EXPECT_EQ(inverseKinematics(wheels, 0.0, Eigen::Vector3d::Zero()).status,
-            KinematicsStatus::kInvalidInput);
+            KinematicsStatus::invalid_input);
   // One measured castor cannot tell three chassis velocities apart.
   EXPECT_EQ(forwardKinematicsMap({castorAt("c", 0.2, 0, 0, 0.03)}).status,
-            KinematicsStatus::kUnderdetermined);
+            KinematicsStatus::underdetermined);
 }
 
 TEST(RobotConstraints, IndependentRowsAndNullSpace) {
@@ -464,8 +463,8 @@ namespace {
 constexpr double kB = 0.30;  ///< differential-drive track [m]
 
 std::vector<Wheel> diffDrive(double axle_x = 0.0) {
-  return {wheelAt(WheelType::kFixedStandard, "right", axle_x, -kB / 2, deg(90)),
-          wheelAt(WheelType::kFixedStandard, "left", axle_x, kB / 2, deg(90))};
+  return {wheelAt(WheelType::fixed_standard, "right", axle_x, -kB / 2, deg(90)),
+          wheelAt(WheelType::fixed_standard, "left", axle_x, kB / 2, deg(90))};
 }
 
 std::vector<Wheel> plus(std::vector<Wheel> a, const std::vector<Wheel>& b) {
@@ -490,14 +489,14 @@ std::vector<SeedConfiguration> seedTable() {
   for (const auto& p : {Eigen::Vector2d(L, w / 2), Eigen::Vector2d(L, -w / 2),
                         Eigen::Vector2d(-L, w / 2), Eigen::Vector2d(-L, -w / 2)}) {
     const Eigen::Vector2d to_icr = icr - p;
-    four_steered.push_back(wheelAt(WheelType::kSteeredStandard, "s", p.x(), p.y(),
+    four_steered.push_back(wheelAt(WheelType::steered_standard, "s", p.x(), p.y(),
                                    std::atan2(to_icr.y(), to_icr.x())));
   }
   std::vector<Wheel> synchro, swedish3, mecanum4, castor4;
   for (int i = 0; i < 3; ++i) {
     const double phi = deg(120.0 * i);
     // Synchro drive: all three axles point the same way (ψ = 30°).
-    synchro.push_back(wheelAt(WheelType::kSteeredStandard, "sync", 0.2 * std::cos(phi),
+    synchro.push_back(wheelAt(WheelType::steered_standard, "sync", 0.2 * std::cos(phi),
                               0.2 * std::sin(phi), deg(30)));
     swedish3.push_back(swedishAt("omni", 0.2 * std::cos(phi), 0.2 * std::sin(phi), phi, 0.0));
   }
@@ -515,8 +514,8 @@ std::vector<SeedConfiguration> seedTable() {
       {"one_spherical", {spherical("ball", 0, 0, 0.1)}, 3, 0},
       // 2 wheels: bicycle (front steered, rear fixed): C_1 rank 2 → (1, 1).
       {"bicycle",
-       {wheelAt(WheelType::kFixedStandard, "rear", 0, 0, deg(90)),
-        wheelAt(WheelType::kSteeredStandard, "front", 1.0, 0, deg(100))},
+       {wheelAt(WheelType::fixed_standard, "rear", 0, 0, deg(90)),
+        wheelAt(WheelType::steered_standard, "front", 1.0, 0, deg(100))},
        1,
        1},
       // 2 wheels: differential drive, the seed's example → (2, 0).
@@ -530,10 +529,10 @@ std::vector<SeedConfiguration> seedTable() {
       {"differential_rear_spherical", plus(diffDrive(), {spherical("rear", -0.25, 0)}), 2, 0},
       // 3 wheels: front steered (no traction) + two connected rear tractor wheels (tricycle).
       {"tricycle_rear_drive",
-       plus(diffDrive(), {wheelAt(WheelType::kSteeredStandard, "front", 0.4, 0, deg(70))}), 1, 1},
+       plus(diffDrive(), {wheelAt(WheelType::steered_standard, "front", 0.4, 0, deg(70))}), 1, 1},
       // 3 wheels: two passive rear wheels + a front tractor steered wheel: same C_1 → (1, 1).
       {"tricycle_front_drive",
-       passive(plus(diffDrive(), {wheelAt(WheelType::kSteeredStandard, "front", 0.4, 0, deg(110))}),
+       passive(plus(diffDrive(), {wheelAt(WheelType::steered_standard, "front", 0.4, 0, deg(110))}),
                2),
        1, 1},
       // 3 wheels: three Swedish tractor wheels at 120° → omnidirectional.

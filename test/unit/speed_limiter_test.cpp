@@ -318,16 +318,16 @@ TEST(SpeedLimiter, NonFiniteTargetBrakesAndBadPeriodHolds) {
   SpeedLimiter limiter(velocityAndAcceleration(1.0, 0.5, -0.5));
   limiter.reset(0.3);
   const double v = limiter.limit(std::numeric_limits<double>::quiet_NaN(), 0.01);
-  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::kNonFiniteTarget);
+  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::non_finite_target);
   EXPECT_NEAR(v, 0.3 - 0.5 * 0.01, kProfileTol);  // braking towards 0, within a_min
   EXPECT_EQ(limiter.limit(1.0, 0.0), v);
-  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::kInvalidPeriod);
+  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::invalid_period);
   EXPECT_EQ(limiter.limit(1.0, std::numeric_limits<double>::quiet_NaN()), v);
   limiter.limit(-std::numeric_limits<double>::infinity(), 0.01);
-  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::kNonFiniteTarget);
+  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::non_finite_target);
   EXPECT_GT(limiter.velocity(), 0.0);  // infinity is not "full speed backwards"
   limiter.limit(0.2, 0.01);
-  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::kOk);
+  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::ok);
 }
 
 TEST(TwistLimiter, PreserveTurningRadiusScalesBothAxes) {
@@ -367,7 +367,7 @@ TEST(TwistLimiter, AccelerationIsTheDerivativeReferenceAndNaNBrakes) {
   EXPECT_TRUE(V.isApprox(Eigen::Vector2d(0.05, 0.1)));
   EXPECT_TRUE(limiter.acceleration().isApprox(Eigen::Vector2d(0.5, 1.0)));
   V = limiter.limit(Eigen::Vector2d(std::nan(""), 1.0), 0.1);
-  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::kNonFiniteTarget);
+  EXPECT_EQ(limiter.lastStatus(), LimiterStatus::non_finite_target);
   EXPECT_NEAR(V(0), 0.0, 1e-15);  // both axes brake towards 0
   EXPECT_NEAR(V(1), 0.0, 1e-15);
   limiter.reset(Eigen::Vector2d(0.2, -0.1));

@@ -152,7 +152,7 @@ TEST(UrdfGeometry, PackageUrdfGivesTheSeedsDifferentialDriveModel) {
   const std::vector<Wheel>& wheels = check.model.wheels;
   ASSERT_EQ(wheels.size(), 3u);  // right, left, caster
   // Seed: φ_D = −90°, α_D = 180°, l_D = b/2; φ_E = 90°, α_E = 0°, l_E = b/2.
-  EXPECT_EQ(wheels[0].type, WheelType::kFixedStandard);
+  EXPECT_EQ(wheels[0].type, WheelType::fixed_standard);
   EXPECT_NEAR(wheels[0].l, 0.15, kUrdfTol);
   EXPECT_NEAR(wheels[0].phi, deg(-90), kUrdfTol);
   EXPECT_NEAR(std::cos(wheels[0].alpha), -1.0, kUrdfTol);  // α = ±180°
@@ -160,7 +160,7 @@ TEST(UrdfGeometry, PackageUrdfGivesTheSeedsDifferentialDriveModel) {
   EXPECT_NEAR(wheels[1].alpha, 0.0, kUrdfTol);
   // The ball caster: a spherical wheel 0.17 m behind (φ = 180°), r = 0.025 m, not measured.
   EXPECT_EQ(check.model.sources[2], "caster_wheel_joint");
-  EXPECT_EQ(wheels[2].type, WheelType::kSpherical);
+  EXPECT_EQ(wheels[2].type, WheelType::spherical);
   EXPECT_NEAR(wheels[2].l, 0.17, kUrdfTol);
   EXPECT_NEAR(std::abs(wheels[2].phi), deg(180), kUrdfTol);
   EXPECT_NEAR(wheels[2].r, 0.025, kUrdfTol);
@@ -179,7 +179,7 @@ TEST(UrdfGeometry, PackageUrdfGivesTheSeedsDifferentialDriveModel) {
   // Forward kinematics F = [[r/2, r/2], [0, 0], [r/b, −r/b]] = [[0.025, 0.025], [0, 0],
   // [1/6, −1/6]].
   const ForwardKinematicsMap map = forwardKinematicsMap(wheels);
-  ASSERT_EQ(map.status, KinematicsStatus::kOk);
+  ASSERT_EQ(map.status, KinematicsStatus::ok);
   Eigen::MatrixXd F(3, 2);
   F << 0.025, 0.025, 0, 0, 1.0 / 6, -1.0 / 6;
   EXPECT_NEAR((map.F - F).norm(), 0.0, kUrdfTol);
@@ -233,7 +233,7 @@ TEST(UrdfGeometry, FullTransformChainIsUsed) {
   // (y = −0.15 in base_link) sits at y = +0.15 — only the full chain sees that.
   robot = TestRobot{};
   robot.base_rpy = "0 0 3.141592653589793";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kSwappedWheels,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::swapped_wheels,
               kRight);
   // Expressed in base_link itself the same robot is fine, with the ground 0.05 m below.
   UrdfOptions in_base_link;
@@ -270,7 +270,7 @@ TEST(UrdfGeometry, RoundedAnglesOfATypicalUrdfAreAccepted) {
   UrdfOptions strict;
   strict.tolerance = 1e-7;
   expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft, strict),
-              UrdfStatus::kBadWheelGeometry, kRight);
+              UrdfStatus::bad_wheel_geometry, kRight);
 }
 
 TEST(UrdfGeometry, RadiusFromASphere) {
@@ -286,16 +286,16 @@ TEST(UrdfGeometry, RadiusFromASphere) {
 
 TEST(UrdfGeometryErrors, MissingJoint) {
   expectError(diffDriveGeometryFromUrdf(packageUrdf(), "right_whel_joint", kLeft),
-              UrdfStatus::kMissingJoint, "right_whel_joint");
+              UrdfStatus::missing_joint, "right_whel_joint");
 }
 
 TEST(UrdfGeometryErrors, ZeroAndNegativeRadius) {
   TestRobot robot;
   robot.left_geometry = cylinder(0.0, 0.03);
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadWheelSize,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_wheel_size,
               kLeft);
   robot.left_geometry = cylinder(-0.05, 0.03);
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadWheelSize,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_wheel_size,
               kLeft);
 }
 
@@ -303,7 +303,7 @@ TEST(UrdfGeometryErrors, WheelsNotCoaxial) {
   TestRobot robot;
   robot.left_xyz = "0.05 0.15 0";  // 5 cm ahead of the right wheel's axle
   const UrdfDiffDriveGeometry g = diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft);
-  expectError(g, UrdfStatus::kNotCoaxial, kLeft);
+  expectError(g, UrdfStatus::not_coaxial, kLeft);
   EXPECT_NE(g.message.find("0.05 m off the axle"), std::string::npos) << g.message;
 }
 
@@ -311,56 +311,56 @@ TEST(UrdfGeometryErrors, AxisNotParallelToTheAxle) {
   // Left wheel toed in by 10° (joint yawed, cylinder along the joint axis).
   TestRobot robot;
   robot.left_rpy = "0 0 0.17453292519943295";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadAxis, kLeft);
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_axis, kLeft);
   // Both wheels yawed 90°: coaxial, but the axle runs along x.
   robot = TestRobot{};
   robot.right_rpy = robot.left_rpy = "0 0 1.5707963267948966";
   robot.right_xyz = "0.15 0 0";
   robot.left_xyz = "-0.15 0 0";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadAxis, kRight);
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_axis, kRight);
   // Right wheel cambered by 0.2 rad: axis not horizontal.
   robot = TestRobot{};
   robot.right_rpy = "0.2 0 0";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadAxis, kRight);
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_axis, kRight);
   // Zero axis.
   robot = TestRobot{};
   robot.right_axis = "0 0 0";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadAxis, kRight);
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_axis, kRight);
 }
 
 TEST(UrdfGeometryErrors, CylinderNotAlongTheJointAxis) {
   TestRobot robot;
   robot.right_collision_rpy = "0 0 0";  // cylinder standing upright
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadWheelGeometry,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_wheel_geometry,
               kRight);
 }
 
 TEST(UrdfGeometryErrors, JointTypeGeometryBaseChainAndParse) {
   TestRobot robot;
   robot.right_type = "fixed";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kBadJointType,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::bad_joint_type,
               kRight);
   robot = TestRobot{};
   robot.left_collision = false;
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kNoWheelGeometry,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::no_wheel_geometry,
               kLeft);
   robot = TestRobot{};
   robot.left_geometry = "<box size=\"0.1 0.1 0.03\"/>";
-  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::kNoWheelGeometry,
+  expectError(diffDriveGeometryFromUrdf(robot.xml(), kRight, kLeft), UrdfStatus::no_wheel_geometry,
               kLeft);
   // base_footprint → base_link is floating: the wheels need not stay where the URDF puts them.
   std::string xml = TestRobot{}.xml();
   xml.replace(xml.find("type=\"fixed\""), 12, "type=\"floating\"");
-  expectError(diffDriveGeometryFromUrdf(xml, kRight, kLeft), UrdfStatus::kNotRigid,
+  expectError(diffDriveGeometryFromUrdf(xml, kRight, kLeft), UrdfStatus::not_rigid,
               "base_footprint_joint");
   UrdfOptions options;
   options.base_frame = "chassis";
   expectError(diffDriveGeometryFromUrdf(TestRobot{}.xml(), kRight, kLeft, options),
-              UrdfStatus::kBadBaseFrame, "chassis");
-  EXPECT_EQ(diffDriveGeometryFromUrdf("<robot", kRight, kLeft).status, UrdfStatus::kParseError);
+              UrdfStatus::bad_base_frame, "chassis");
+  EXPECT_EQ(diffDriveGeometryFromUrdf("<robot", kRight, kLeft).status, UrdfStatus::parse_error);
   // Right and left joint names exchanged.
   expectError(diffDriveGeometryFromUrdf(TestRobot{}.xml(), kLeft, kRight),
-              UrdfStatus::kSwappedWheels, kLeft);
+              UrdfStatus::swapped_wheels, kLeft);
 }
 
 TEST(UrdfDifferentialDriveCheck, AcceptsThePackageUrdf) {
@@ -376,7 +376,7 @@ TEST(UrdfDifferentialDriveCheck, ThirdFixedWheelTurned90DegreesIsRefused) {
   robot.extra =
       extraWheel("front_wheel", "0.12 0 -0.025", "1 0 0", "0 1.5707963267948966 0", 0.025);
   const UrdfDiffDriveCheck check = checkDifferentialDrive(robot.xml(), kRight, kLeft);
-  expectError(check, UrdfStatus::kNotDifferentialDrive, "front_wheel_joint");
+  expectError(check, UrdfStatus::not_differential_drive, "front_wheel_joint");
   EXPECT_EQ(check.mobility.delta_m, 1);
   EXPECT_NE(check.message.find("δ_m = 1"), std::string::npos) << check.message;
 }
@@ -388,7 +388,7 @@ TEST(UrdfDifferentialDriveCheck, ThirdWheelOnTheAxleIsAccepted) {
   const UrdfDiffDriveCheck check = checkDifferentialDrive(robot.xml(), kRight, kLeft);
   EXPECT_TRUE(check.ok()) << check.message;
   ASSERT_EQ(check.model.wheels.size(), 3u);
-  EXPECT_EQ(check.model.wheels[2].type, WheelType::kFixedStandard);
+  EXPECT_EQ(check.model.wheels[2].type, WheelType::fixed_standard);
   EXPECT_FALSE(check.model.wheels[2].omega_r_measured);
 }
 
@@ -402,7 +402,7 @@ TEST(UrdfDifferentialDriveCheck, SwivelCastorIsAFreeSupport) {
   ASSERT_EQ(check.model.wheels.size(), 3u);
   const Wheel& c = check.model.wheels[2];
   EXPECT_EQ(check.model.sources[2], "caster_wheel_joint");
-  EXPECT_EQ(c.type, WheelType::kCastor);
+  EXPECT_EQ(c.type, WheelType::castor);
   EXPECT_NEAR(c.d, -0.02, kUrdfTol);
   EXPECT_NEAR(c.l, 0.19, kUrdfTol);
   EXPECT_EQ(check.mobility.delta_m, 2);
@@ -414,12 +414,12 @@ TEST(UrdfDifferentialDriveCheck, SwivelWheelWithoutOffsetBindsTheChassis) {
   TestRobot robot;
   robot.extra = castor(-0.17, 0.0);
   const UrdfDiffDriveCheck check = checkDifferentialDrive(robot.xml(), kRight, kLeft);
-  expectError(check, UrdfStatus::kNotDifferentialDrive, "caster_wheel_joint");
+  expectError(check, UrdfStatus::not_differential_drive, "caster_wheel_joint");
   ASSERT_EQ(check.model.wheels.size(), 3u);
-  EXPECT_EQ(check.model.wheels[2].type, WheelType::kSteeredStandard);
+  EXPECT_EQ(check.model.wheels[2].type, WheelType::steered_standard);
 }
 
 TEST(UrdfDifferentialDriveCheck, ErrorsOfTheGeometryPassThrough) {
   expectError(checkDifferentialDrive(packageUrdf(), kRight, "left_joint"),
-              UrdfStatus::kMissingJoint, "left_joint");
+              UrdfStatus::missing_joint, "left_joint");
 }

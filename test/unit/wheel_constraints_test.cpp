@@ -66,7 +66,7 @@ Eigen::Vector3d rollerContactVelocity(const Wheel& w, double theta, const Eigen:
 
 Wheel swedishWheel(double l, double phi, double alpha, double beta, double r, double r_rp) {
   Wheel w;
-  w.type = WheelType::kSwedish;
+  w.type = WheelType::swedish;
   w.l = l;
   w.phi = phi;
   w.alpha = alpha;
@@ -184,7 +184,7 @@ TEST(WheelConstraints, CastorSlidingRowHoldsTheSwivelTerm) {
     const Eigen::Vector2d A(uniform(-0.5, 0.5), uniform(-0.5, 0.5));
     const double psi = uniform(-M_PI, M_PI), d = uniform(-0.1, 0.1), r = uniform(0.02, 0.1);
     Wheel castor;
-    castor.type = WheelType::kCastor;
+    castor.type = WheelType::castor;
     castor.r = r;
     castor = placeCastor(castor, A, psi, d);
     const Eigen::Vector2d e_ax(std::cos(psi), std::sin(psi)), e_roll(std::sin(psi), -std::cos(psi));
@@ -337,15 +337,15 @@ TEST(WheelConstraints, DispatchMatchesTheTypedFunctions) {
   w.d = 0.02;
   w.r_rp = 0.01;
   const double theta = 0.7;
-  w.type = WheelType::kSwedish;
+  w.type = WheelType::swedish;
   const auto sw = swedishRows(w.l, w.phi, w.alpha, w.beta, w.r, w.r_rp, theta);
   EXPECT_TRUE(wheelConstraintRows(w, theta).sliding.a.isApprox(sw.sliding.a, kMachineTol));
   EXPECT_DOUBLE_EQ(wheelConstraintRows(w, theta).sliding.c_omega_rp, sw.sliding.c_omega_rp);
-  w.type = WheelType::kCastor;
+  w.type = WheelType::castor;
   EXPECT_DOUBLE_EQ(wheelConstraintRows(w, theta).sliding.c_alpha_dot, w.d);
-  w.type = WheelType::kFixedStandard;
+  w.type = WheelType::fixed_standard;
   EXPECT_DOUBLE_EQ(wheelConstraintRows(w, theta).sliding.c_alpha_dot, 0.0);
-  EXPECT_STREQ(toString(WheelType::kSwedish), "swedish");
+  EXPECT_STREQ(toString(WheelType::swedish), "swedish");
 }
 
 TEST(WheelPlacement, SeedExampleFromContactPointsAndAxle) {
@@ -385,7 +385,7 @@ TEST(WheelValidate, NamesTheWheelAndTheParameter) {
   EXPECT_NE(errors[1].find("r = 0 must be > 0"), std::string::npos);
   w = Wheel{};
   w.name = "omni";
-  w.type = WheelType::kSwedish;
+  w.type = WheelType::swedish;
   errors = w.validate();  // r_rp defaults to 0
   ASSERT_EQ(errors.size(), 1u);
   EXPECT_NE(errors[0].find("r_rp"), std::string::npos);

@@ -307,7 +307,7 @@ TEST(WheelSpeedController, InvalidInputsAreContained) {
   const Eigen::Vector2d V(0.4, 0.2), zero = Eigen::Vector2d::Zero();
   // One NaN wheel: that wheel runs feed-forward with a held integrator, the other its PI.
   auto out = ctl.update(V, zero, Eigen::Vector2d(nan, 0.0), kDt);
-  EXPECT_EQ(out.status, WheelSpeedControllerStatus::kInvalidFeedback);
+  EXPECT_EQ(out.status, WheelSpeedControllerStatus::invalid_feedback);
   EXPECT_FALSE(out.feedback_valid[0]);
   EXPECT_TRUE(out.feedback_valid[1]);
   EXPECT_NEAR(out.E(0), out.E_ff(0), 1e-12);
@@ -317,12 +317,12 @@ TEST(WheelSpeedController, InvalidInputsAreContained) {
   // NaN reference: E = 0, integrators held.
   const Eigen::Vector2d I = ctl.integrator();
   out = ctl.update(Eigen::Vector2d(nan, 0.0), zero, zero, kDt);
-  EXPECT_EQ(out.status, WheelSpeedControllerStatus::kInvalidReference);
+  EXPECT_EQ(out.status, WheelSpeedControllerStatus::invalid_reference);
   EXPECT_EQ(out.E, zero);
   EXPECT_EQ(ctl.integrator(), I);
   // Bad period: the command is computed, the integrators do not move.
   out = ctl.update(V, zero, zero, 0.0);
-  EXPECT_EQ(out.status, WheelSpeedControllerStatus::kInvalidPeriod);
+  EXPECT_EQ(out.status, WheelSpeedControllerStatus::invalid_period);
   EXPECT_EQ(ctl.integrator(), I);
   EXPECT_TRUE(out.E.allFinite());
 }

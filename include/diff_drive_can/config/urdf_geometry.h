@@ -32,20 +32,20 @@
 namespace diff_drive_can {
 
 enum class UrdfStatus {
-  kOk,
-  kParseError,            ///< urdfdom cannot read the text
-  kBadBaseFrame,          ///< the base frame is not a link of the URDF
-  kMissingJoint,          ///< a drive joint is not in the URDF
-  kBadJointType,          ///< a drive joint is not continuous or revolute
-  kNotRigid,              ///< a joint between the base and a drive wheel is not fixed
-  kNoWheelGeometry,       ///< the wheel link has no collision cylinder or sphere
-  kBadWheelSize,          ///< radius or width ≤ 0 or not finite
-  kBadWheelGeometry,      ///< cylinder not along the joint axis, or not centred on it
-  kBadAxis,               ///< zero, not horizontal, not parallel to the other wheel or base y
-  kNotCoaxial,            ///< the two wheels are not on one axle
-  kSwappedWheels,         ///< the right wheel is not on the −y side of the left one
-  kNotOnGround,           ///< the two wheels do not touch the same ground plane
-  kNotDifferentialDrive,  ///< another wheel binds the chassis: δ_m ≠ 2
+  ok,
+  parse_error,             ///< urdfdom cannot read the text
+  bad_base_frame,          ///< the base frame is not a link of the URDF
+  missing_joint,           ///< a drive joint is not in the URDF
+  bad_joint_type,          ///< a drive joint is not continuous or revolute
+  not_rigid,               ///< a joint between the base and a drive wheel is not fixed
+  no_wheel_geometry,       ///< the wheel link has no collision cylinder or sphere
+  bad_wheel_size,          ///< radius or width ≤ 0 or not finite
+  bad_wheel_geometry,      ///< cylinder not along the joint axis, or not centred on it
+  bad_axis,                ///< zero, not horizontal, not parallel to the other wheel or base y
+  not_coaxial,             ///< the two wheels are not on one axle
+  swapped_wheels,          ///< the right wheel is not on the −y side of the left one
+  not_on_ground,           ///< the two wheels do not touch the same ground plane
+  not_differential_drive,  ///< another wheel binds the chassis: δ_m ≠ 2
 };
 const char* toString(UrdfStatus status);
 
@@ -60,10 +60,10 @@ struct UrdfOptions {
 
 /// Status, message and the name of the offending joint or link.
 struct UrdfResult {
-  UrdfStatus status = UrdfStatus::kOk;
-  std::string message;    ///< empty when kOk
+  UrdfStatus status = UrdfStatus::ok;
+  std::string message;    ///< empty when ok
   std::string offending;  ///< joint or link named in the message
-  bool ok() const { return status == UrdfStatus::kOk; }
+  bool ok() const { return status == UrdfStatus::ok; }
 };
 
 /// One drive wheel as read from the URDF, in the base frame at zero joint angles.

@@ -36,9 +36,13 @@ std::string keyPrefix(const ros::NodeHandle& nh, const std::string& sub = "");
 /// One ROS_FATAL per message (validate()'s output); true when there is none.
 bool reportInvalid(const std::vector<std::string>& errors);
 
-/// Reads a double that must be > 0 (or ≥ 0 when zero_ok); false (and ROS_FATAL) otherwise.
+/// Reads a double that must be > 0; false (and ROS_FATAL) otherwise.
 bool readPositive(const ros::NodeHandle& nh, const std::string& name, double default_value,
-                  double& value, bool zero_ok = false);
+                  double& value);
+/// Reads a double that must be ≥ 0 (0 meaning "none" or "from elsewhere" where the parameter
+/// says so); false (and ROS_FATAL) otherwise.
+bool readNonNegative(const ros::NodeHandle& nh, const std::string& name, double default_value,
+                     double& value);
 
 /// robot_model/* → RobotParameters, validated. False (after ROS_FATAL per error) when invalid.
 bool loadRobotModel(const ros::NodeHandle& nh, RobotParameters& p);
@@ -65,11 +69,11 @@ struct BaseControllerSettings {
   MotorDriverConfig link;  ///< can/*
   DriveGeometry drive;     ///< robot_description + drive/*
   BaseControlLoopParameters loop;
-  double counts_per_rev = 0;  ///< encoder/counts_per_revolution
-  double control_rate = 0;    ///< ~control_rate [Hz]
+  double counts_per_rev = 0;    ///< encoder/counts_per_revolution
+  double control_rate = 100.0;  ///< ~control_rate [Hz] (config/base_controller.yaml's)
   /// ~measured_velocity_window [s], ~measured_velocity_min_samples; gap = can/feedback_timeout
   WheelSpeedEstimatorParameters measured;
-  bool publish_cmd = false;   ///< ~publish_cmd
+  bool publish_cmd = true;    ///< ~publish_cmd (config/base_controller.yaml's)
   int realtime_priority = 0;  ///< ~realtime_priority: SCHED_FIFO 1..99 of the socket thread; 0 off
   /// robot_model/identified (doc/identification.md): M_V, B_V that override robot_model's.
   bool identified = false;

@@ -100,7 +100,7 @@ void SpeedLimiter::reset(double velocity) {
   // next periods ramp from, so a measured (or garbage) speed beyond them must not become it.
   v_ = std::isfinite(velocity) ? clampVelocity(velocity) : 0.0;
   a_ = 0.0;
-  status_ = LimiterStatus::kOk;
+  status_ = LimiterStatus::ok;
 }
 
 double SpeedLimiter::clampVelocity(double v) const {
@@ -110,12 +110,12 @@ double SpeedLimiter::clampVelocity(double v) const {
 
 double SpeedLimiter::limit(double v_target, double dt) {
   if (!(dt > 0.0) || !std::isfinite(dt)) {
-    status_ = LimiterStatus::kInvalidPeriod;
+    status_ = LimiterStatus::invalid_period;
     return v_;
   }
-  status_ = LimiterStatus::kOk;
+  status_ = LimiterStatus::ok;
   if (!std::isfinite(v_target)) {
-    status_ = LimiterStatus::kNonFiniteTarget;
+    status_ = LimiterStatus::non_finite_target;
     v_target = 0.0;
   }
   const double v_goal = clampVelocity(v_target);
@@ -184,7 +184,7 @@ Eigen::Vector2d TwistLimiter::limit(const Eigen::Vector2d& V_target, double dt) 
   if (finite && params_.preserve_turning_radius) V *= turningRadiusScale(V);
   const double v = linear_.limit(V(0), dt);
   const double w = angular_.limit(V(1), dt);
-  status_ = !finite ? LimiterStatus::kNonFiniteTarget : linear_.lastStatus();
+  status_ = !finite ? LimiterStatus::non_finite_target : linear_.lastStatus();
   return Eigen::Vector2d(v, w);
 }
 
@@ -194,7 +194,7 @@ void TwistLimiter::reset(const Eigen::Vector2d& V) {
   if (params_.preserve_turning_radius) V_in *= turningRadiusScale(V_in);
   linear_.reset(V_in(0));
   angular_.reset(V_in(1));
-  status_ = LimiterStatus::kOk;
+  status_ = LimiterStatus::ok;
 }
 
 void TwistLimiter::setParameters(const TwistLimiterParameters& params) {

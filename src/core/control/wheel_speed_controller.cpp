@@ -52,18 +52,18 @@ WheelSpeedControllerOutput WheelSpeedController::update(const Eigen::Vector2d& V
                                                         const Eigen::Vector2d& W_meas, double dt) {
   WheelSpeedControllerOutput out;
   if (!V_ref.allFinite() || !V_dot_ref.allFinite()) {
-    out.status = WheelSpeedControllerStatus::kInvalidReference;
+    out.status = WheelSpeedControllerStatus::invalid_reference;
     out.integrator = integrator_;
     return out;  // E = 0
   }
   const bool integrate = dt > 0.0 && std::isfinite(dt) && !params_.open_loop;
-  if (!(dt > 0.0) || !std::isfinite(dt)) out.status = WheelSpeedControllerStatus::kInvalidPeriod;
+  if (!(dt > 0.0) || !std::isfinite(dt)) out.status = WheelSpeedControllerStatus::invalid_period;
   out.W_ref = wheelReference(V_ref);
   if (params_.feed_forward) out.E_ff = feedForward(V_ref, V_dot_ref);
   const double E_max = voltage_limit_;
   for (int i = 0; i < 2; ++i) {
     out.feedback_valid[i] = std::isfinite(W_meas(i));
-    if (!out.feedback_valid[i]) out.status = WheelSpeedControllerStatus::kInvalidFeedback;
+    if (!out.feedback_valid[i]) out.status = WheelSpeedControllerStatus::invalid_feedback;
     const double e = out.feedback_valid[i] ? out.W_ref(i) - W_meas(i) : 0.0;
     out.error(i) = e;
     double u = out.E_ff(i);

@@ -39,15 +39,15 @@ Eigen::MatrixXd pseudoInverse(const Eigen::MatrixXd& A) {
 
 int seedOrder(WheelType t) {
   switch (t) {
-    case WheelType::kFixedStandard:
+    case WheelType::fixed_standard:
       return 0;
-    case WheelType::kSteeredStandard:
+    case WheelType::steered_standard:
       return 1;
-    case WheelType::kCastor:
+    case WheelType::castor:
       return 2;
-    case WheelType::kSwedish:
+    case WheelType::swedish:
       return 3;
-    case WheelType::kSpherical:
+    case WheelType::spherical:
       return 4;
   }
   return 4;
@@ -66,14 +66,14 @@ bool allValid(const std::vector<Wheel>& wheels, std::string* message) {
 
 /// The rates of one wheel that its two rows contain, as columns of B in a·ᴿq' + B·z = 0.
 Eigen::MatrixXd wheelRateMatrix(const WheelConstraintRows& rows, const Wheel& w) {
-  const int k = (w.type == WheelType::kCastor || w.type == WheelType::kSwedish) ? 2 : 1;
+  const int k = (w.type == WheelType::castor || w.type == WheelType::swedish) ? 2 : 1;
   Eigen::MatrixXd B(2, k);
   B(0, 0) = rows.rolling.c_omega_r;
   B(1, 0) = rows.sliding.c_omega_r;
-  if (w.type == WheelType::kCastor) {
+  if (w.type == WheelType::castor) {
     B(0, 1) = rows.rolling.c_alpha_dot;
     B(1, 1) = rows.sliding.c_alpha_dot;
-  } else if (w.type == WheelType::kSwedish) {
+  } else if (w.type == WheelType::swedish) {
     B(0, 1) = rows.rolling.c_omega_rp;
     B(1, 1) = rows.sliding.c_omega_rp;
   }
@@ -93,9 +93,9 @@ RobotConstraints robotConstraints(const std::vector<Wheel>& wheels) {
   int n_zeta = 0;
   for (int i : rc.wheel_index) {
     const WheelType t = wheels[i].type;
-    if (t == WheelType::kFixedStandard) ++rc.N_f;
-    if (t == WheelType::kSteeredStandard) ++rc.N_d;
-    if (t == WheelType::kCastor || t == WheelType::kSwedish) ++n_zeta;
+    if (t == WheelType::fixed_standard) ++rc.N_f;
+    if (t == WheelType::steered_standard) ++rc.N_d;
+    if (t == WheelType::castor || t == WheelType::swedish) ++n_zeta;
   }
   rc.J_q = Eigen::MatrixXd::Zero(N, 3);
   rc.C_q = Eigen::MatrixXd::Zero(N, 3);
@@ -111,10 +111,10 @@ RobotConstraints robotConstraints(const std::vector<Wheel>& wheels) {
     rc.C_q.row(row) = rows.sliding.a;
     rc.J_omega(row, row) = -rows.rolling.c_omega_r;
     rc.C_omega(row, row) = -rows.sliding.c_omega_r;
-    if (w.type == WheelType::kCastor) {
+    if (w.type == WheelType::castor) {
       rc.C_zeta(row, zeta++) = -rows.sliding.c_alpha_dot;
       rc.zeta_names.push_back("alpha_dot(" + w.name + ")");
-    } else if (w.type == WheelType::kSwedish) {
+    } else if (w.type == WheelType::swedish) {
       rc.C_zeta(row, zeta++) = -rows.sliding.c_omega_rp;
       rc.zeta_names.push_back("omega_rp(" + w.name + ")");
     }
@@ -177,27 +177,27 @@ Mobility mobility(const std::vector<Wheel>& wheels, double tolerance) {
     const Wheel& w = wheels[i];
     const WheelConstraintRows rows = wheelConstraintRows(w, 0.0);
     switch (w.type) {
-      case WheelType::kFixedStandard:
+      case WheelType::fixed_standard:
         fixed_rows.push_back(rows.sliding.a);
         fixed_wheels.push_back(static_cast<int>(i));
         break;
-      case WheelType::kSteeredStandard:
+      case WheelType::steered_standard:
         steered_rows.push_back(rows.sliding.a);
         steered_wheels.push_back(static_cast<int>(i));
         break;
-      case WheelType::kCastor:  // d = 0: no α' term, a steered standard wheel
+      case WheelType::castor:  // d = 0: no α' term, a steered standard wheel
         if (std::abs(w.d) <= kDegenerateTolerance) {
           steered_rows.push_back(rows.sliding.a);
           steered_wheels.push_back(static_cast<int>(i));
         }
         break;
-      case WheelType::kSwedish:  // cosβ = 0: the rolling row holds no rate at all
+      case WheelType::swedish:  // cosβ = 0: the rolling row holds no rate at all
         if (std::abs(std::cos(w.beta)) <= kDegenerateTolerance) {
           fixed_rows.push_back(rows.rolling.a);
           fixed_wheels.push_back(static_cast<int>(i));
         }
         break;
-      case WheelType::kSpherical:
+      case WheelType::spherical:
         break;
     }
   }
@@ -219,13 +219,13 @@ Mobility mobility(const std::vector<Wheel>& wheels, double tolerance) {
 
 const char* toString(KinematicsStatus status) {
   switch (status) {
-    case KinematicsStatus::kOk:
+    case KinematicsStatus::ok:
       return "ok";
-    case KinematicsStatus::kInconsistent:
+    case KinematicsStatus::inconsistent:
       return "inconsistent";
-    case KinematicsStatus::kUnderdetermined:
+    case KinematicsStatus::underdetermined:
       return "underdetermined";
-    case KinematicsStatus::kInvalidInput:
+    case KinematicsStatus::invalid_input:
       return "invalid input";
   }
   return "unknown";
@@ -234,22 +234,22 @@ const char* toString(KinematicsStatus status) {
 ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels) {
   ForwardKinematicsMap map;
   if (!allValid(wheels, &map.message)) {
-    map.status = KinematicsStatus::kInvalidInput;
+    map.status = KinematicsStatus::invalid_input;
     return map;
   }
   map.unknowns = {"x'_R", "y'_R", "theta'"};
   std::vector<int> rows_of;  // non-spherical wheels, input order
   for (size_t i = 0; i < wheels.size(); ++i) {
     const Wheel& w = wheels[i];
-    if (w.type == WheelType::kSpherical) continue;
+    if (w.type == WheelType::spherical) continue;
     rows_of.push_back(static_cast<int>(i));
     if (w.omega_r_measured) {
       map.measured_wheels.push_back(static_cast<int>(i));
     } else {
       map.unknowns.push_back("omega_r(" + w.name + ")");
     }
-    if (w.type == WheelType::kCastor) map.unknowns.push_back("alpha_dot(" + w.name + ")");
-    if (w.type == WheelType::kSwedish) map.unknowns.push_back("omega_rp(" + w.name + ")");
+    if (w.type == WheelType::castor) map.unknowns.push_back("alpha_dot(" + w.name + ")");
+    if (w.type == WheelType::swedish) map.unknowns.push_back("omega_rp(" + w.name + ")");
   }
   const int n_rows = 2 * static_cast<int>(rows_of.size());
   const int n_x = static_cast<int>(map.unknowns.size());
@@ -271,16 +271,16 @@ ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels) {
       for (int j = 0; j < 2; ++j) map.M(r0 + j, col) = pair[j]->c_omega_r;
       ++col;
     }
-    if (w.type == WheelType::kCastor) {
+    if (w.type == WheelType::castor) {
       for (int j = 0; j < 2; ++j) map.M(r0 + j, col) = pair[j]->c_alpha_dot;
       ++col;
-    } else if (w.type == WheelType::kSwedish) {
+    } else if (w.type == WheelType::swedish) {
       for (int j = 0; j < 2; ++j) map.M(r0 + j, col) = pair[j]->c_omega_rp;
       ++col;
     }
   }
   if (n_rows == 0) {
-    map.status = KinematicsStatus::kUnderdetermined;
+    map.status = KinematicsStatus::underdetermined;
     map.message = "no wheel with a rolling constraint (spherical wheels only)";
     map.F = Eigen::MatrixXd::Zero(3, 0);
     map.Z = Eigen::MatrixXd::Zero(0, 0);
@@ -291,7 +291,7 @@ ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels) {
   const int rank = matrixRank(map.M);
   const Eigen::MatrixXd null_q = svd.matrixV().rightCols(n_x - rank).topRows(3);
   if (null_q.size() > 0 && null_q.norm() > kRankTolerance) {
-    map.status = KinematicsStatus::kUnderdetermined;
+    map.status = KinematicsStatus::underdetermined;
     std::ostringstream msg;
     msg << "the measured wheel speeds leave " << matrixRank(null_q)
         << " chassis velocity component(s) undetermined";
@@ -307,9 +307,9 @@ ForwardKinematics forwardKinematics(const std::vector<Wheel>& wheels, double the
                                     const Eigen::VectorXd& omega, double tolerance) {
   ForwardKinematics fk;
   const ForwardKinematicsMap map = forwardKinematicsMap(wheels);
-  if (map.status == KinematicsStatus::kInvalidInput || omega.size() != map.E.cols() ||
+  if (map.status == KinematicsStatus::invalid_input || omega.size() != map.E.cols() ||
       !omega.allFinite() || !std::isfinite(theta)) {
-    fk.status = KinematicsStatus::kInvalidInput;
+    fk.status = KinematicsStatus::invalid_input;
     return fk;
   }
   const Eigen::VectorXd b = map.E * omega;
@@ -319,10 +319,10 @@ ForwardKinematics forwardKinematics(const std::vector<Wheel>& wheels, double the
   fk.zeta = x.tail(x.size() - 3);
   fk.residual = map.M * x - b;
   fk.residual_norm = fk.residual.norm();
-  if (map.status != KinematicsStatus::kOk) {
+  if (map.status != KinematicsStatus::ok) {
     fk.status = map.status;
   } else if (fk.residual_norm > tolerance) {
-    fk.status = KinematicsStatus::kInconsistent;
+    fk.status = KinematicsStatus::inconsistent;
   }
   return fk;
 }
@@ -332,7 +332,7 @@ InverseKinematics inverseKinematics(const std::vector<Wheel>& wheels, double the
   InverseKinematics ik;
   std::string message;
   if (!allValid(wheels, &message) || !q_dot.allFinite() || !std::isfinite(theta)) {
-    ik.status = KinematicsStatus::kInvalidInput;
+    ik.status = KinematicsStatus::invalid_input;
     return ik;
   }
   const Eigen::Vector3d q_dot_R = robotFromInertial(theta) * q_dot;
@@ -341,7 +341,7 @@ InverseKinematics inverseKinematics(const std::vector<Wheel>& wheels, double the
   ik.residual = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(wheels.size()));
   for (size_t i = 0; i < wheels.size(); ++i) {
     Wheel w = wheels[i];
-    if (w.type == WheelType::kSpherical) {
+    if (w.type == WheelType::spherical) {
       // Contact-point velocity [ᴿx' − θ'·l·sinφ, ᴿy' + θ'·l·cosφ]; the free α turns the
       // rolling direction e_roll = [sin(φ+α) −cos(φ+α)] onto it, so the sliding row is 0.
       const Eigen::Vector2d v(q_dot_R(0) - q_dot_R(2) * w.l * std::sin(w.phi),
@@ -353,13 +353,13 @@ InverseKinematics inverseKinematics(const std::vector<Wheel>& wheels, double the
     const Eigen::MatrixXd B = wheelRateMatrix(rows, w);
     const Eigen::VectorXd z = pseudoInverse(B) * (-a_q);
     ik.rates[i].omega_r = z(0);
-    if (w.type == WheelType::kCastor) ik.rates[i].alpha_dot = z(1);
-    if (w.type == WheelType::kSwedish) ik.rates[i].omega_rp = z(1);
+    if (w.type == WheelType::castor) ik.rates[i].alpha_dot = z(1);
+    if (w.type == WheelType::swedish) ik.rates[i].omega_rp = z(1);
     ik.alpha[i] = w.alpha;
     ik.residual(static_cast<Eigen::Index>(i)) = (a_q + B * z).norm();
   }
   ik.residual_norm = ik.residual.norm();
-  if (ik.residual_norm > tolerance) ik.status = KinematicsStatus::kInconsistent;
+  if (ik.residual_norm > tolerance) ik.status = KinematicsStatus::inconsistent;
   return ik;
 }
 

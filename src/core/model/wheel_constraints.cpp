@@ -11,15 +11,15 @@ namespace diff_drive_can {
 
 const char* toString(WheelType type) {
   switch (type) {
-    case WheelType::kFixedStandard:
+    case WheelType::fixed_standard:
       return "fixed";
-    case WheelType::kSteeredStandard:
+    case WheelType::steered_standard:
       return "steered";
-    case WheelType::kCastor:
+    case WheelType::castor:
       return "castor";
-    case WheelType::kSwedish:
+    case WheelType::swedish:
       return "swedish";
-    case WheelType::kSpherical:
+    case WheelType::spherical:
       return "spherical";
   }
   return "unknown";
@@ -31,8 +31,8 @@ std::vector<std::string> Wheel::validate(const std::string& prefix) const {
   c.finite("phi", phi);
   c.finite("alpha", alpha);
   c.positive("r", r);
-  if (type == WheelType::kCastor) c.finite("d", d);
-  if (type == WheelType::kSwedish) {
+  if (type == WheelType::castor) c.finite("d", d);
+  if (type == WheelType::swedish) {
     c.finite("beta", beta);
     c.positive("r_rp", r_rp);
   }
@@ -87,15 +87,15 @@ WheelConstraintRows sphericalRows(double l, double phi, double alpha_t, double r
 
 WheelConstraintRows wheelConstraintRows(const Wheel& w, double theta) {
   switch (w.type) {
-    case WheelType::kFixedStandard:
+    case WheelType::fixed_standard:
       return fixedStandardRows(w.l, w.phi, w.alpha, w.r, theta);
-    case WheelType::kSteeredStandard:
+    case WheelType::steered_standard:
       return steeredStandardRows(w.l, w.phi, w.alpha, w.r, theta);
-    case WheelType::kCastor:
+    case WheelType::castor:
       return castorRows(w.l, w.phi, w.alpha, w.r, w.d, theta);
-    case WheelType::kSwedish:
+    case WheelType::swedish:
       return swedishRows(w.l, w.phi, w.alpha, w.beta, w.r, w.r_rp, theta);
-    case WheelType::kSpherical:
+    case WheelType::spherical:
       return sphericalRows(w.l, w.phi, w.alpha, w.r, theta);
   }
   return WheelConstraintRows{};

@@ -275,10 +275,10 @@ ODOMETRY_HOT void Odometry::pushWindowSample(int64_t stamp_ns) {
 }
 
 OdometryStatus Odometry::update(double dphi_D, double dphi_E, int64_t stamp_ns) {
-  if (!std::isfinite(dphi_D) || !std::isfinite(dphi_E)) return OdometryStatus::kNonFiniteInput;
+  if (!std::isfinite(dphi_D) || !std::isfinite(dphi_E)) return OdometryStatus::non_finite_input;
   if (!has_baseline_) {
     setBaseline(stamp_ns);
-    return OdometryStatus::kBaselineSet;
+    return OdometryStatus::baseline_set;
   }
   // [Δs Δθ/2]ᵀ = diag(1, ½)·ᵛT_W·[Δφ_D Δφ_E]ᵀ: the half step angle h = Δθ/2 straight away
   // (Δθ = 2h exactly: halving commutes with the rounding).
@@ -293,11 +293,11 @@ OdometryStatus Odometry::update(double dphi_D, double dphi_E, int64_t stamp_ns) 
     WindowSample& newest = window_[(window_begin_ + window_size_ - 1) % kWindowCapacity];
     newest.s = s_total_;
     newest.theta = theta_total_;
-    return OdometryStatus::kNonIncreasingStamp;
+    return OdometryStatus::non_increasing_stamp;
   }
   stamp_ns_ = stamp_ns;
   pushWindowSample(stamp_ns);
-  return OdometryStatus::kUpdated;
+  return OdometryStatus::updated;
 }
 
 double Odometry::twistDelay() const {

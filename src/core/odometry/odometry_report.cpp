@@ -21,10 +21,10 @@ OdometryReport odometryReport(const Odometry& odometry, OdometryStatus status,
   OdometryReport r;
   r.stamp_ns = sample_stamp_ns;
   r.V = Eigen::Vector2d(odometry.linear(), odometry.angular());
-  if (status == OdometryStatus::kUpdated && W_valid) {
+  if (status == OdometryStatus::updated && W_valid) {
     r.V = bodyFromWheel(odometry.parameters().geometry, W);
   }
-  if (status == OdometryStatus::kHeld) {
+  if (status == OdometryStatus::held) {
     r.stamp_ns = std::max<int64_t>(odometry.stamp(), 0);
     r.twist_known = false;
   }

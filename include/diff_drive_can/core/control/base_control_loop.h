@@ -61,7 +61,7 @@ TwistLimiterParameters baseControllerLimits();
 struct BaseControlLoopParameters {
   // The defaults are config/base_controller.yaml's (shipped_configuration_test checks).
   TwistLimiterParameters limits = baseControllerLimits();  ///< linear/x/*, angular/z/*
-  WheelSpeedControllerParameters controller;  ///< wheel_speed_controller/*
+  WheelSpeedControllerParameters controller;               ///< wheel_speed_controller/*
   double cmd_vel_timeout = 0.5;    ///< [s] older commands count as none, ≥ 0; 0: never times out
   double standstill_speed = 0.05;  ///< [rad/s] |W_meas| below this at a zero target is rest, > 0
   LossReaction on_controller_loss = LossReaction::brake;  ///< what an offline period sends

@@ -52,9 +52,9 @@ struct SpeedLimiterParameters {
 
 /// What the last limit() call did with its input.
 enum class LimiterStatus {
-  kOk,
-  kNonFiniteTarget,  ///< target was NaN or ±inf: treated as 0 (decelerate within the limits)
-  kInvalidPeriod,    ///< dt ≤ 0 or not finite: state held, previous velocity returned
+  ok,
+  non_finite_target,  ///< target was NaN or ±inf: treated as 0 (decelerate within the limits)
+  invalid_period,     ///< dt ≤ 0 or not finite: state held, previous velocity returned
 };
 
 class SpeedLimiter {
@@ -91,7 +91,7 @@ class SpeedLimiter {
   SpeedLimiterParameters params_;
   double v_ = 0.0;  ///< previous output velocity [u/s]
   double a_ = 0.0;  ///< acceleration at the previous output [u/s²]
-  LimiterStatus status_ = LimiterStatus::kOk;
+  LimiterStatus status_ = LimiterStatus::ok;
 };
 
 /// Both axes of the body twist V = [v ω]ᵀ.
@@ -135,7 +135,7 @@ class TwistLimiter {
   TwistLimiterParameters params_;
   SpeedLimiter linear_;
   SpeedLimiter angular_;
-  LimiterStatus status_ = LimiterStatus::kOk;
+  LimiterStatus status_ = LimiterStatus::ok;
 };
 
 }  // namespace diff_drive_can

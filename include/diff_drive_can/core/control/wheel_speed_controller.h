@@ -33,10 +33,10 @@ struct WheelSpeedControllerParameters {
 };
 
 enum class WheelSpeedControllerStatus {
-  kOk,
-  kInvalidReference,  ///< V_ref or V'_ref not finite: E = 0, integrators held
-  kInvalidPeriod,     ///< dt ≤ 0 or not finite: E computed, integrators held
-  kInvalidFeedback,   ///< a W_meas entry not finite: that wheel runs feed-forward + held
+  ok,
+  invalid_reference,  ///< V_ref or V'_ref not finite: E = 0, integrators held
+  invalid_period,     ///< dt ≤ 0 or not finite: E computed, integrators held
+  invalid_feedback,   ///< a W_meas entry not finite: that wheel runs feed-forward + held
                       ///< integrator, the other wheel is unaffected
 };
 
@@ -49,7 +49,7 @@ struct WheelSpeedControllerOutput {
   Eigen::Vector2d E = Eigen::Vector2d::Zero();           ///< saturated command [V]
   std::array<bool, 2> saturated{{false, false}};         ///< |unsaturated E| > supply
   std::array<bool, 2> feedback_valid{{true, true}};      ///< W_meas entry finite
-  WheelSpeedControllerStatus status = WheelSpeedControllerStatus::kOk;
+  WheelSpeedControllerStatus status = WheelSpeedControllerStatus::ok;
 };
 
 class WheelSpeedController {

@@ -82,10 +82,10 @@ struct Mobility {
 Mobility mobility(const std::vector<Wheel>& wheels, double tolerance = kRankTolerance);
 
 enum class KinematicsStatus {
-  kOk,
-  kInconsistent,     ///< residual above tolerance: the rates (or the motion) violate a row
-  kUnderdetermined,  ///< the measured wheel speeds do not determine ᴿq'
-  kInvalidInput,     ///< a wheel fails validate(), a vector has the wrong size or a NaN
+  ok,
+  inconsistent,     ///< residual above tolerance: the rates (or the motion) violate a row
+  underdetermined,  ///< the measured wheel speeds do not determine ᴿq'
+  invalid_input,    ///< a wheel fails validate(), a vector has the wrong size or a NaN
 };
 const char* toString(KinematicsStatus status);
 
@@ -95,9 +95,9 @@ const char* toString(KinematicsStatus status);
 /// M·x = E·ω, solved by least squares x = M⁺·E·ω. For the seed's differential drive,
 /// F = [[r_D/2, r_E/2], [0, 0], [r_D/b, −r_E/b]] and q' = ᴵR_R(θ)·F·ω.
 struct ForwardKinematicsMap {
-  KinematicsStatus status = KinematicsStatus::kOk;  ///< kOk, kUnderdetermined, kInvalidInput
-  std::string message;                              ///< why, when not kOk
-  std::vector<int> measured_wheels;                 ///< input wheel of each entry of ω
+  KinematicsStatus status = KinematicsStatus::ok;  ///< ok, underdetermined, invalid_input
+  std::string message;                             ///< why, when not ok
+  std::vector<int> measured_wheels;                ///< input wheel of each entry of ω
   std::vector<std::string> unknowns;  ///< names of x: "x'_R", "y'_R", "theta'", then ζ
   Eigen::MatrixXd M;                  ///< 2N×(3+N_ζ): [-, -, m] on ᴿq', [m] on ζ
   Eigen::MatrixXd E;                  ///< 2N×n_ω [m]
@@ -109,28 +109,28 @@ struct ForwardKinematicsMap {
 ForwardKinematicsMap forwardKinematicsMap(const std::vector<Wheel>& wheels);
 
 struct ForwardKinematics {
-  KinematicsStatus status = KinematicsStatus::kOk;
+  KinematicsStatus status = KinematicsStatus::ok;
   Eigen::Vector3d q_dot_robot = Eigen::Vector3d::Zero();  ///< ᴿq' [m/s, m/s, rad/s]
   Eigen::Vector3d q_dot = Eigen::Vector3d::Zero();        ///< q' = ᴵR_R(θ)·ᴿq'
   Eigen::VectorXd zeta;        ///< solved free rates, named by the map's unknowns [rad/s]
   Eigen::VectorXd residual;    ///< M·x − E·ω, one entry per row [m/s]
-  double residual_norm = 0.0;  ///< |residual| [m/s]: > tolerance → kInconsistent
+  double residual_norm = 0.0;  ///< |residual| [m/s]: > tolerance → inconsistent
 };
 
 /// q' from the measured wheel speeds ω [rad/s] (ForwardKinematicsMap::measured_wheels order)
 /// at heading θ [rad]. Over-determined: least squares, and the residual says whether the
-/// speeds are consistent (kOk) or not (kInconsistent, q' is then the least-squares estimate).
+/// speeds are consistent (ok) or not (inconsistent, q' is then the least-squares estimate).
 ForwardKinematics forwardKinematics(const std::vector<Wheel>& wheels, double theta,
                                     const Eigen::VectorXd& omega,
                                     double tolerance = kConsistencyTolerance);
 
 struct InverseKinematics {
-  KinematicsStatus status = KinematicsStatus::kOk;  ///< kOk, kInconsistent, kInvalidInput
+  KinematicsStatus status = KinematicsStatus::ok;  ///< ok, inconsistent, invalid_input
   std::vector<WheelRates> rates;  ///< per input wheel: ω_r, α' (castor), ω_rp (Swedish)
   std::vector<double> alpha;      ///< per input wheel, α [rad]: the spherical wheel's is the α
                                   ///< the motion chooses (its rolling direction), ω_r ≥ 0
   Eigen::VectorXd residual;       ///< per wheel, what no rate of it can meet [m/s], ≥ 0
-  double residual_norm = 0.0;     ///< [m/s]: > tolerance → kInconsistent
+  double residual_norm = 0.0;     ///< [m/s]: > tolerance → inconsistent
 };
 
 /// The wheel rates for a chassis motion q' [m/s, m/s, rad/s] at heading θ [rad]: each wheel's

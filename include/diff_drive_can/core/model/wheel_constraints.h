@@ -20,11 +20,11 @@
 namespace diff_drive_can {
 
 enum class WheelType {
-  kFixedStandard,    ///< "roda padrão fixa": α constant
-  kSteeredStandard,  ///< "roda padrão direcional": α = α(t), steering axis through the contact
-  kCastor,           ///< "roda castor": α = α(t), steering axis offset by d from the contact
-  kSwedish,          ///< "roda suíça": α constant, rollers at β, roller speed ω_rp free
-  kSpherical,        ///< "roda esférica": α free, no constraint on the chassis
+  fixed_standard,    ///< "roda padrão fixa": α constant
+  steered_standard,  ///< "roda padrão direcional": α = α(t), steering axis through the contact
+  castor,            ///< "roda castor": α = α(t), steering axis offset by d from the contact
+  swedish,           ///< "roda suíça": α constant, rollers at β, roller speed ω_rp free
+  spherical,         ///< "roda esférica": α free, no constraint on the chassis
 };
 
 /// "fixed", "steered", "castor", "swedish", "spherical" (the tool's YAML type names).
@@ -35,7 +35,7 @@ const char* toString(WheelType type);
 /// its steering axis; placeCastor() converts).
 struct Wheel {
   std::string name;
-  WheelType type = WheelType::kFixedStandard;
+  WheelType type = WheelType::fixed_standard;
   double l = 0.0;      ///< l, robot origin to the contact point's vertical axis [m], ≥ 0
   double phi = 0.0;    ///< φ, azimuth of the contact point in the robot frame [rad]
   double alpha = 0.0;  ///< α, axle to the line of length l [rad]: constant for fixed and

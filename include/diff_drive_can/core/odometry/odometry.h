@@ -64,14 +64,14 @@ struct OdometryParameters {
 };
 
 enum class OdometryStatus {
-  kUpdated,             ///< pose and twist advanced
-  kBaselineSet,         ///< first sample (or first after clearBaseline()): stamp taken as the
-                        ///< baseline, its increments ignored, pose unchanged
-  kNonIncreasingStamp,  ///< stamp ≤ previous stamp (duplicate/reordered frame): increments
-                        ///< still integrated into the pose (distance is never lost), stamp
-                        ///< ignored, twist window unchanged in time
-  kNonFiniteInput,      ///< NaN/inf increment: sample skipped, nothing changed
-  kHeld,                ///< a wheel is missing: pose held, nothing integrated (WheelAngleFeed)
+  updated,               ///< pose and twist advanced
+  baseline_set,          ///< first sample (or first after clearBaseline()): stamp taken as the
+                         ///< baseline, its increments ignored, pose unchanged
+  non_increasing_stamp,  ///< stamp ≤ previous stamp (duplicate/reordered frame): increments
+                         ///< still integrated into the pose (distance is never lost), stamp
+                         ///< ignored, twist window unchanged in time
+  non_finite_input,      ///< NaN/inf increment: sample skipped, nothing changed
+  held,                  ///< a wheel is missing: pose held, nothing integrated (WheelAngleFeed)
 };
 
 class Odometry {

@@ -1,7 +1,7 @@
 // What odometry publishes for each wheel_states sample, decided without ROS: the pose's stamp,
 // the twist and the 6×6 covariances of nav_msgs/Odometry, row-major over
 // [x y z roll pitch yaw] (pose) and [v_x v_y v_z ω_x ω_y ω_z] (twist).
-//   Stamp: the sample's, except while the pose is held (a wheel missing, OdometryStatus::kHeld):
+//   Stamp: the sample's, except while the pose is held (a wheel missing, OdometryStatus::held):
 //     the held pose is the one at the last integrated sample, so it keeps that sample's stamp;
 //     a held pose under a new stamp would claim that the robot stood still meanwhile.
 //   Twist: V = ᵛT_W·W from each wheel's WheelSpeedEstimator (timed by its controller's counter

@@ -20,7 +20,7 @@ namespace diff_drive_can {
 class WheelAngleFeed {
  public:
   /// One sample phi = [φ_D φ_E] [rad] at stamp_ns [ns] into `odometry`; its status.
-  /// both_online: both wheels' samples are current (else kHeld, unless a baseline).
+  /// both_online: both wheels' samples are current (else held, unless a baseline).
   OdometryStatus add(Odometry& odometry, const Eigen::Vector2d& phi, int64_t stamp_ns,
                      bool baseline, bool both_online = true);
   /// A gap is being held (a sample came with a wheel missing since the last integration).
