@@ -12,6 +12,8 @@
 
 #include <gtest/gtest.h>
 
+#include "../support/controller_frames.h"
+
 #include <cmath>
 #include <memory>
 
@@ -79,20 +81,14 @@ class Assembler : public ::testing::Test {
   }
   void heartbeat(uint8_t node, int64_t t,
                  protocol::HeartbeatState state = protocol::HeartbeatState::enabled) {
-    protocol::Heartbeat hb;
-    hb.state = state;
     CanFrame f;
-    ASSERT_EQ(protocol::encodeHeartbeat(node, hb, f), protocol::CodecStatus::ok);
+    ASSERT_TRUE(test::heartbeatFrame(node, f, state, 0.0));
     driver_->processFrame(f, t);
   }
   /// One feedback frame of `c` at t, then advances c's ticks and counter.
   void feedback(Controller& c, int64_t t) {
-    protocol::EncoderFeedback fb;
-    fb.ticks = c.ticks;
-    fb.counter = c.counter;
-    fb.current = c.current;
     CanFrame f;
-    ASSERT_EQ(protocol::encodeFeedback(c.node, fb, f), protocol::CodecStatus::ok);
+    ASSERT_TRUE(test::feedbackFrame(c.node, c.ticks, c.counter, f, c.current, 0));
     driver_->processFrame(f, t);
     c.ticks += c.step;
     ++c.counter;
