@@ -161,7 +161,11 @@ def test_everything_a_user_runs_is_installed(prefix):
     assert "launch/base.launch" in shared and "msg/WheelStates.msg" in shared, shared
     for rel in shared:
         assert os.path.isfile(os.path.join(share, rel)), rel
-    for header in os.listdir(os.path.join(REPO, "include", PKG)):
+    include = os.path.join(REPO, "include", PKG)
+    headers = [os.path.relpath(os.path.join(folder, f), include)
+               for folder, _, files in os.walk(include) for f in files if f.endswith(".h")]
+    assert "core/control/base_control_loop.h" in headers, headers
+    for header in headers:
         assert os.path.isfile(os.path.join(prefix, "include", PKG, header)), header
     assert os.path.isfile(os.path.join(prefix, "include", PKG, "WheelStates.h"))
     # cfg/BaseController.cfg: the C++ config and the python module dynparam reads.
