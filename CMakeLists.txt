@@ -44,6 +44,7 @@ include_directories(SYSTEM ${EIGEN3_INCLUDE_DIR})
 # loop, controller, feedback plausibility, identification, simulator, CAN protocol). Eigen only.
 add_library(diff_drive_can_core
   src/core/control/base_control_loop.cpp
+  src/core/control/disturbance_observer.cpp
   src/core/control/loop_input.cpp
   src/core/control/period_scheduler.cpp
   src/core/control/speed_limiter.cpp
@@ -157,7 +158,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(name
       base_control_loop_test base_controller_diagnostics_test base_controller_settings_test
       bus_record_test can_dbc_test can_protocol_test closed_loop_simulation_test
-      dynamics_test efforts_test excitation_guard_test
+      disturbance_observer_test dynamics_test efforts_test excitation_guard_test
       feedback_plausibility_test identification_test kinematics_test link_outages_test
       loop_input_test model_clock_test motor_driver_test motor_sim_timeline_test
       odometry_report_test odometry_test online_identification_test parameter_check_test
