@@ -1,7 +1,8 @@
 // Core costs side by side (Google Benchmark): ns per odometry update of ros_controllers'
 // diff_drive_controller (the anchor, when built with it) and of this package with covariance
 // off and on (as the odometry node runs it), the odometry node's per-sample covariance queries,
-// one limiter + wheel-speed controller period as base_controller runs it, and the CAN frame
+// one limiter + wheel-speed controller period as base_controller runs it, one disturbance-
+// observer period, and the CAN frame
 // encode + decode of the feedback and command frames. The odometry input is one 20 m mixed path
 // (circle, square, figure eight) at 100 Hz from the simulator's quantised encoders.
 #include <benchmark/benchmark.h>
@@ -9,9 +10,11 @@
 #include <cstdio>
 #include <vector>
 
+#include "diff_drive_can/core/control/disturbance_observer.h"
 #include "diff_drive_can/core/control/speed_limiter.h"
 #include "diff_drive_can/core/control/wheel_speed_controller.h"
 #include "diff_drive_can/core/model/robot_parameters.h"
+#include "diff_drive_can/core/model/state_equation.h"
 #include "diff_drive_can/core/protocol/can_protocol.h"
 #include "estimators.h"
 #include "wheel_streams.h"
@@ -136,6 +139,35 @@ void controllerStep(benchmark::State& state) {
   }
 }
 
+/// One DisturbanceObserver period at 100 Hz on a recorded drive: the feed-forward voltages of a
+/// limited square-wave command and the twist the simulator answers with, replayed in a loop.
+void observerUpdate(benchmark::State& state) {
+  constexpr double kDt = 0.01;      ///< [s], 100 Hz
+  constexpr std::size_t kN = 1024;  ///< samples per lap
+  const RobotParameters robot;
+  std::vector<Eigen::Vector2d> V(kN), E(kN);
+  {
+    TwistLimiter limiter(baseControllerLimits());
+    WheelSpeedController controller{robot, WheelSpeedControllerParameters()};
+    const Eigen::Vector2d targets[2] = {Eigen::Vector2d(0.5, 1.0), Eigen::Vector2d(-0.3, -0.5)};
+    const StateModel model = makeStateModel(robot);
+    StateVector x = StateVector::Zero();
+    for (std::size_t k = 0; k < kN; ++k) {
+      const Eigen::Vector2d V_ref = limiter.limit(targets[(k >> 8) & 1], kDt);
+      E[k] = controller.feedForward(V_ref, limiter.acceleration());
+      x = rk4Step(model, x, E[k], kDt);
+      V[k] = x.head<2>();
+    }
+  }
+  DisturbanceObserver observer(robot, DisturbanceObserverParameters());
+  std::size_t k = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(observer.update(V[k], E[k], kDt));
+    k = (k + 1) & (kN - 1);
+  }
+  benchmark::DoNotOptimize(observer.estimate());
+}
+
 void feedbackFrameCodec(benchmark::State& state) {
   CanFrame frame;
   protocol::EncoderFeedback in, out;
@@ -185,6 +217,7 @@ int main(int argc, char** argv) {
   benchmark::RegisterBenchmark("odometry/package_covariance_on_with_queries", packageOdometryUpdate,
                                true, true);
   benchmark::RegisterBenchmark("controller/limiter_and_wheel_speed_controller", controllerStep);
+  benchmark::RegisterBenchmark("observer/update", observerUpdate);
   benchmark::RegisterBenchmark("frame/feedback_encode_decode", feedbackFrameCodec);
   benchmark::RegisterBenchmark("frame/command_encode_decode", commandFrameCodec);
   benchmark::Initialize(&argc, argv);

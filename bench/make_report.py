@@ -15,6 +15,7 @@ import platform
 TARGETS = {  # benchmark name -> target [ns]
     "odometry/package_covariance_on": 15.0,
     "controller/limiter_and_wheel_speed_controller": 30.0,
+    "observer/update": 30.0,
     "frame/feedback_encode_decode": 15.0,
     "frame/command_encode_decode": 15.0,
 }
@@ -28,6 +29,7 @@ LABELS = {
         "this package, covariance on + `poseCovariance()` + `twistCovariance()` (the node's per-sample work)",
     "controller/limiter_and_wheel_speed_controller":
         "`TwistLimiter::limit` + `WheelSpeedController::update` (base_controller.yaml limits)",
+    "observer/update": "`DisturbanceObserver::update` (one 100 Hz period)",
     "frame/feedback_encode_decode": "`encodeFeedback` + `decodeFeedback` (one feedback frame)",
     "frame/command_encode_decode": "`encodeCommand` + `decodeCommand` (one command frame)",
 }
@@ -37,6 +39,7 @@ SUMMARY = {
     "odometry/package_covariance_on": "odometry update, covariance on",
     "odometry/package_covariance_on_with_queries": "odometry update + covariance queries",
     "controller/limiter_and_wheel_speed_controller": "limiter + controller step",
+    "observer/update": "disturbance observer update",
     "frame/feedback_encode_decode": "feedback frame encode + decode",
     "frame/command_encode_decode": "command frame encode + decode",
 }
