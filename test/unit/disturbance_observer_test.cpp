@@ -263,3 +263,30 @@ TEST(DisturbanceObserver, WallHitAt0_3MetresPerSecondIsDetectedWithin60ms) {
   // Pressed against the wall, the estimate is the wall's force (it pushes back, F_x < 0).
   EXPECT_NEAR(robot.estimate()(0), robot.sim().wallForce()(0), 0.05 * kThreshold);
 }
+
+TEST(DisturbanceObserver, A20NewtonStepWhileDrivingCrossesHalfWithinTheDerivedDelay) {
+  // doc/observer.md's budget for a step: the threshold at half the step is crossed ln2/K_O =
+  // 0.69·30 ms = 21 ms after the step reaches the observer, which is at most one period (the
+  // next sample) plus half a period (the period-mean speed) = 15 ms late: 36 ms at most. Here
+  // the step starts on a period boundary, so it is seen after the half period, 26 ms, i.e. at
+  // the third sample (30 ms). A 20 N pull against a robot cruising at 0.3 m/s, the PI fighting.
+  constexpr double kStep = -20.0;          // [N]
+  constexpr double kDerivedBound = 0.036;  // [s]
+  ObservedRobot robot(yamlLimits());
+  while (robot.time() < 1.5) robot.period(Eigen::Vector2d(0.3, 0.0));
+  const double before = robot.estimate()(0);
+  const double t_step = robot.time();
+  robot.sim().setExternalForce(Eigen::Vector2d(kStep, 0.0));
+  double detected = std::numeric_limits<double>::quiet_NaN();
+  while (robot.time() < t_step + 0.2 && std::isnan(detected)) {
+    robot.period(Eigen::Vector2d(0.3, 0.0));
+    if (robot.estimate()(0) < 0.5 * kStep) detected = robot.time();
+  }
+  ASSERT_FALSE(std::isnan(detected));
+  std::printf(
+      "20 N step while driving at 0.3 m/s: estimate before %.3f N, |F_x| > 10 N %.0f ms "
+      "after the step (derived bound %.0f ms)\n",
+      before, 1e3 * (detected - t_step), 1e3 * kDerivedBound);
+  EXPECT_LT(std::abs(before), 1.0);
+  EXPECT_LE(detected - t_step, kDerivedBound + 1e-9);
+}
