@@ -47,6 +47,7 @@ add_library(diff_drive_can_core
   src/core/control/loop_input.cpp
   src/core/control/period_scheduler.cpp
   src/core/control/speed_limiter.cpp
+  src/core/control/square_driver.cpp
   src/core/control/wheel_speed_controller.cpp
   src/core/control/wheel_speed_estimator.cpp
   src/core/identification/bus_record.cpp
@@ -67,6 +68,7 @@ add_library(diff_drive_can_core
   src/core/model/wheel_constraints.cpp
   src/core/odometry/odometry.cpp
   src/core/odometry/odometry_report.cpp
+  src/core/odometry/umbmark.cpp
   src/core/odometry/wheel_angle_feed.cpp
   src/core/odometry/wheel_states_pairing.cpp
   src/core/parameter_check.cpp
@@ -165,7 +167,8 @@ if(CATKIN_ENABLE_TESTING)
       robot_parameters_test shipped_configuration_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
-      state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
+      state_equation_test umbmark_test urdf_geometry_test urdf_inertials_test
+      wheel_constraints_test
       wheel_feedback_input_test
       wheel_speed_controller_test wheel_speed_estimator_test wheel_state_conversion_test
       wheel_states_pairing_test)
