@@ -48,6 +48,7 @@ add_library(diff_drive_can_core
   src/core/control/period_scheduler.cpp
   src/core/control/speed_limiter.cpp
   src/core/control/square_driver.cpp
+  src/core/control/umbmark_sequence.cpp
   src/core/control/wheel_speed_controller.cpp
   src/core/control/wheel_speed_estimator.cpp
   src/core/identification/bus_record.cpp
@@ -114,7 +115,8 @@ target_link_libraries(diff_drive_can_ros diff_drive_can_socketcan diff_drive_can
                       diff_drive_can_core ${catkin_LIBRARIES})
 
 # Nodes: src/nodes/<name>_node.cpp → <name>.
-set(NODES base_controller bus_recorder can_driver excite identify_online motor_sim odometry)
+set(NODES base_controller bus_recorder calibrate_odometry can_driver excite identify_online motor_sim
+          odometry)
 foreach(name ${NODES})
   add_executable(${name} src/nodes/${name}_node.cpp)
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)

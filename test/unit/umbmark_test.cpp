@@ -1,4 +1,4 @@
-// UMBmark (umbmark.h, square_driver.h, doc/calibration.md): the square's goals, the signs of the
+// UMBmark (umbmark.h, umbmark_sequence.h, doc/calibration.md): the square's goals, the signs of the
 // exact model against the first-order formulas, the calibration's round trip on the model, the
 // input checks, and the calibration of a base in the closed-loop simulator: the truth's r_D
 // +0.8 %, r_E −0.4 %, b +3 % against the configured model, the square driven through the base
@@ -14,7 +14,7 @@
 #include <cstdio>
 #include <string>
 
-#include "diff_drive_can/core/control/square_driver.h"
+#include "diff_drive_can/core/control/umbmark_sequence.h"
 #include "diff_drive_can/core/odometry/odometry.h"
 #include "diff_drive_can/core/simulation/closed_loop_simulation.h"
 
@@ -27,10 +27,11 @@ constexpr double kRoundTripTol = 1e-9;   ///< E_d, E_b recovered from the exact 
 constexpr double kFirstOrderRel = 0.03;  ///< first order against the exact model, small errors
 constexpr double kEdTol = 5e-4;          ///< 0.05 %: E_d recovered from the simulated runs
 constexpr double kEbTol = 3e-3;          ///< 0.3 %: E_b recovered against b_true/b_model
-constexpr double kMinReduction = 10.0;   ///< E_max,syst before / after the correction
-constexpr double kSideLength = 4.0;      ///< L [m]
-constexpr double kMaxRunTime = 200.0;    ///< a square takes ~60 s [s]
-constexpr double kStartupTime = 0.5;     ///< zero command while the loop comes online [s]
+constexpr double kEbSeenTol = 5e-4;  ///< 0.05 %: against (b/r̄)_true/(b/r̄)_model, what UMBmark sees
+constexpr double kMinReduction = 10.0;  ///< E_max,syst before / after the correction
+constexpr double kSideLength = 4.0;     ///< L [m]
+constexpr double kMaxRunTime = 400.0;   ///< both squares take ~130 s [s]
+constexpr double kStartupTime = 0.5;    ///< zero command while the loop comes online [s]
 
 DiffDriveGeometry withErrors(DiffDriveGeometry g, double right, double left, double separation) {
   g.r_D *= 1.0 + right;
@@ -164,30 +165,29 @@ TEST(UmbmarkCalibration, InputChecksNameEachInvalidInput) {
 
 namespace {
 
-struct SimulatedRun {
-  Eigen::Vector2d error = Eigen::Vector2d::Zero();         ///< ε = p_true − p_odometry [m]
-  Eigen::Vector3d odometry_end = Eigen::Vector3d::Zero();  ///< [m, m, rad]
-  double duration = 0.0;                                   ///< [s]
-  bool done = false;
+struct Benchmark {
+  UmbmarkRuns runs;
+  double error = 0.0;  ///< E_max,syst = max(|ε_cw|, |ε_ccw|) [m] (one run each)
 };
 
-/// Drives the square through the base control loop (cmd_vel every period) by an odometry with
-/// `odometry_geometry` fed from the simulated encoders; the truth's pose is the simulator's.
-SimulatedRun driveSquare(const RobotParameters& truth, const RobotParameters& control,
-                         const DiffDriveGeometry& odometry_geometry, SquareDirection direction) {
+/// UmbmarkSequence's square cw, then ccw, through the base control loop (cmd_vel every period),
+/// driven by an odometry with `odometry_geometry` fed from the simulated encoders; the true pose
+/// is the simulator's.
+Benchmark bidirectionalSquare(const RobotParameters& truth, const RobotParameters& control,
+                              const DiffDriveGeometry& odometry_geometry, const char* label) {
   ClosedLoopSimulation sim(truth, control, BaseControlLoopParameters());
   OdometryParameters op;
   op.geometry = odometry_geometry;
   Odometry odometry(op);
   std::array<int32_t, 2> last = sim.base().encoderTicks();
   odometry.update(0.0, 0.0, 0);  // baseline
-  SquareDriver driver(umbmarkSquare(kSideLength, direction), Eigen::Vector3d::Zero());
-  SimulatedRun run;
+  UmbmarkSequence sequence(kSideLength, 1);
   const double dt = sim.controlPeriod();
-  while (!driver.done() && sim.time() < kMaxRunTime) {
+  while (!sequence.done() && sim.time() < kMaxRunTime) {
+    const StateVector& q = sim.base().state();  // [v ω x y θ]
     const Eigen::Vector3d pose(odometry.x(), odometry.y(), odometry.heading());
     const Eigen::Vector2d cmd_vel =
-        sim.time() < kStartupTime ? Eigen::Vector2d::Zero() : driver.step(pose, dt);
+        sim.time() < kStartupTime ? Eigen::Vector2d::Zero() : sequence.step(pose, q.tail<3>(), dt);
     sim.step(cmd_vel);
     const std::array<int32_t, 2> ticks = sim.base().encoderTicks();
     double dphi[2];
@@ -199,33 +199,21 @@ SimulatedRun driveSquare(const RobotParameters& truth, const RobotParameters& co
     last = ticks;
     odometry.update(dphi[0], dphi[1], std::llround(sim.time() * 1e9));
   }
-  const StateVector& q = sim.base().state();  // [v ω x y θ]
-  run.odometry_end = Eigen::Vector3d(odometry.x(), odometry.y(), odometry.heading());
-  run.error = Eigen::Vector2d(q(2), q(3)) - run.odometry_end.head<2>();
-  run.duration = sim.time();
-  run.done = driver.done();
-  return run;
-}
-
-struct Benchmark {
-  UmbmarkRuns runs;
-  double error = 0.0;  ///< E_max,syst [m]
-};
-
-Benchmark bidirectionalSquare(const RobotParameters& truth, const RobotParameters& control,
-                              const DiffDriveGeometry& odometry_geometry, const char* label) {
+  EXPECT_TRUE(sequence.done()) << label;
   Benchmark b;
-  for (const SquareDirection d : {SquareDirection::clockwise, SquareDirection::counter_clockwise}) {
-    const SimulatedRun run = driveSquare(truth, control, odometry_geometry, d);
-    EXPECT_TRUE(run.done) << label;
-    const bool cw = d == SquareDirection::clockwise;
-    (cw ? b.runs.clockwise : b.runs.counter_clockwise).push_back(run.error);
-    std::printf(
-        "%s %-4s: %.1f s, odometry ends at (%+.4f, %+.4f) m, %+.5f rad; "
-        "error true - odometry (%+.4f, %+.4f) m\n",
-        label, cw ? "cw" : "ccw", run.duration, run.odometry_end.x(), run.odometry_end.y(),
-        run.odometry_end.z(), run.error.x(), run.error.y());
-    b.error = std::max(b.error, run.error.norm());
+  b.runs = sequence.runs();
+  const StateVector& q = sim.base().state();
+  std::printf(
+      "%s: %.1f s for both squares; at the end odometry (%+.4f, %+.4f, %+.4f), truth "
+      "(%+.4f, %+.4f, %+.4f) [m, m, rad]\n",
+      label, sim.time(), odometry.x(), odometry.y(), odometry.heading(), q(2), q(3), q(4));
+  for (const Eigen::Vector2d& e : b.runs.clockwise) {
+    std::printf("%s cw : error true - odometry (%+.4f, %+.4f) m\n", label, e.x(), e.y());
+    b.error = std::max(b.error, e.norm());
+  }
+  for (const Eigen::Vector2d& e : b.runs.counter_clockwise) {
+    std::printf("%s ccw: error true - odometry (%+.4f, %+.4f) m\n", label, e.x(), e.y());
+    b.error = std::max(b.error, e.norm());
   }
   return b;
 }
@@ -271,6 +259,7 @@ TEST(UmbmarkCalibration, CalibratesTheSimulatedBaseAndTheSquareClosesTenTimesBet
       cal.wheel_separation_multiplier, cal.error_before, cal.error_after);
   EXPECT_NEAR(cal.E_d / E_d_true, 1.0, kEdTol);
   EXPECT_NEAR(cal.E_b / E_b_true, 1.0, kEbTol);
+  EXPECT_NEAR(cal.E_b / E_b_seen, 1.0, kEbSeenTol);
 
   // drive/ applies the multipliers to the geometry both base_controller and odometry use.
   RobotParameters corrected = model;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "diff_drive_can/core/parameter_check.h"
 
@@ -193,6 +194,21 @@ UmbmarkCalibration calibrateUmbmark(const UmbmarkParameters& params, const Umbma
   cal.error_before = std::max(cal.cg_cw.norm(), cal.cg_ccw.norm());
   cal.error_after = std::max(cal.residual_cw.norm(), cal.residual_ccw.norm());
   return cal;
+}
+
+std::string umbmarkYaml(const UmbmarkCalibration& c) {
+  char text[512];
+  std::snprintf(
+      text, sizeof(text),
+      "# UMBmark: E_d = r_D/r_E = %.6f, E_b = b_actual/b_used = %.6f; E_max,syst %.4f m,\n"
+      "# predicted after the correction %.4f m\n"
+      "drive:\n"
+      "  right_wheel_radius_multiplier: %.6f\n"
+      "  left_wheel_radius_multiplier: %.6f\n"
+      "  wheel_separation_multiplier: %.6f\n",
+      c.E_d, c.E_b, c.error_before, c.error_after, c.right_wheel_radius_multiplier,
+      c.left_wheel_radius_multiplier, c.wheel_separation_multiplier);
+  return text;
 }
 
 }  // namespace diff_drive_can

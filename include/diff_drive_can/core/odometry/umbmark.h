@@ -123,4 +123,8 @@ struct UmbmarkCalibration {
 /// Calibrates from the runs. @pre params.validate() and runs.validate(L) are empty.
 UmbmarkCalibration calibrateUmbmark(const UmbmarkParameters& params, const UmbmarkRuns& runs);
 
+/// The new multipliers as a fragment of config/drive.yaml (`drive:` and its three keys, with
+/// E_d, E_b and the predicted E_max,syst as comments).
+std::string umbmarkYaml(const UmbmarkCalibration& calibration);
+
 }  // namespace diff_drive_can

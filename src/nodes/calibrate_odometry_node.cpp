@@ -1,0 +1,162 @@
+// calibrate_odometry: UMBmark (doc/calibration.md). Drives ~runs squares of side ~side_length
+// clockwise, then as many counter-clockwise, through cmd_vel by the odometry on `odom`
+// (UmbmarkSequence), measures each run's end error against the true pose on `ground_truth`
+// (nav_msgs/Odometry: motor_sim's, or a tracker's), and writes the corrected drive/ multipliers
+// as a YAML fragment to ~output, printing the predicted reduction (calibrateUmbmark).
+// With ~errors/clockwise and ~errors/counter_clockwise given ([x0, y0, x1, y1, ...] [m], measured
+// on the floor) it drives nothing and calibrates from them. Refuses to move unless
+// ~i_am_free_to_move is true. The geometry used is drive/'s (robot_description and the multipliers,
+// as odometry reads it).
+#include <geometry_msgs/Twist.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "diff_drive_can/core/control/umbmark_sequence.h"
+#include "diff_drive_can/core/odometry/umbmark.h"
+#include "diff_drive_can/ros/drive_geometry_config.h"
+#include "diff_drive_can/ros/node_config.h"
+
+using namespace diff_drive_can;
+
+namespace {
+
+Eigen::Vector3d planarPose(const nav_msgs::Odometry& m) {
+  const auto& q = m.pose.pose.orientation;
+  const double yaw = std::atan2(2.0 * (q.w * q.z + q.x * q.y), 1.0 - 2.0 * (q.y * q.y + q.z * q.z));
+  return Eigen::Vector3d(m.pose.pose.position.x, m.pose.pose.position.y, yaw);
+}
+
+/// ~name as [x0, y0, x1, y1, ...]: false when absent; a list of odd length leaves a NaN that
+/// UmbmarkRuns::validate names.
+bool readErrors(const ros::NodeHandle& pnh, const std::string& name,
+                std::vector<Eigen::Vector2d>& out) {
+  std::vector<double> v;
+  if (!pnh.getParam(name, v)) return false;
+  for (std::size_t i = 0; i < v.size(); i += 2) {
+    out.emplace_back(v[i], i + 1 < v.size() ? v[i + 1] : NAN);
+  }
+  return true;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "calibrate_odometry");
+  ros::NodeHandle nh, pnh("~");
+
+  UmbmarkParameters params;
+  DriveGeometry drive_geometry;
+  if (!loadDriveGeometry(nh, drive_geometry)) return 1;
+  params.geometry = drive_geometry.geometry;
+  const ros::NodeHandle drive(nh, "drive");
+  bool ok = readPositive(pnh, "side_length", params.side_length, params.side_length);
+  ok = readPositive(drive, "right_wheel_radius_multiplier", 1.0,
+                    params.right_wheel_radius_multiplier) &&
+       ok;
+  ok = readPositive(drive, "left_wheel_radius_multiplier", 1.0,
+                    params.left_wheel_radius_multiplier) &&
+       ok;
+  ok =
+      readPositive(drive, "wheel_separation_multiplier", 1.0, params.wheel_separation_multiplier) &&
+      ok;
+  double rate = 50.0;
+  ok = readPositive(pnh, "control_rate", rate, rate) && ok;
+  const int runs_per_direction = readParam(pnh, "runs", 5);
+  const std::string output = readParam<std::string>(pnh, "output", "/tmp/drive_calibration.yaml");
+  SquareDriverParameters driver;
+  ok = readPositive(pnh, "linear_speed", driver.linear_speed, driver.linear_speed) && ok;
+  ok = readPositive(pnh, "angular_speed", driver.angular_speed, driver.angular_speed) && ok;
+  if (!ok || !reportInvalid(params.validate(keyPrefix(pnh))) ||
+      !reportInvalid(driver.validate(keyPrefix(pnh)))) {
+    return 1;
+  }
+  if (runs_per_direction < 1) {
+    ROS_FATAL("%s = %d must be >= 1", pnh.resolveName("runs").c_str(), runs_per_direction);
+    return 1;
+  }
+
+  UmbmarkRuns runs;
+  const bool typed_cw = readErrors(pnh, "errors/clockwise", runs.clockwise);
+  const bool typed_ccw = readErrors(pnh, "errors/counter_clockwise", runs.counter_clockwise);
+  const bool typed = typed_cw || typed_ccw;
+  if (!typed) {
+    if (!readParam(pnh, "i_am_free_to_move", false)) {
+      ROS_FATAL(
+          "calibrate_odometry drives %d squares of %.1f m each way (about %.0f m of floor to "
+          "the front, left and right of the start). Clear the floor, then start with "
+          "_i_am_free_to_move:=true (calibrate_odometry.launch i_am_free_to_move:=true).",
+          2 * runs_per_direction, params.side_length, params.side_length);
+      return 1;
+    }
+    UmbmarkSequence sequence(params.side_length, runs_per_direction, driver);
+    nav_msgs::Odometry odom, truth;
+    bool have_odom = false, have_truth = false;
+    const ros::Subscriber odom_sub =
+        nh.subscribe<nav_msgs::Odometry>("odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
+          odom = *m;
+          have_odom = true;
+        });
+    const ros::Subscriber truth_sub = nh.subscribe<nav_msgs::Odometry>(
+        "ground_truth", 10, [&](const nav_msgs::Odometry::ConstPtr& m) {
+          truth = *m;
+          have_truth = true;
+        });
+    const ros::Publisher cmd_pub = nh.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+    ros::Rate loop(rate);
+    int reported = -1;
+    while (ros::ok() && !sequence.done()) {
+      ros::spinOnce();
+      geometry_msgs::Twist cmd;
+      if (have_odom && have_truth) {
+        const Eigen::Vector2d V = sequence.step(planarPose(odom), planarPose(truth), 1.0 / rate);
+        cmd.linear.x = V(0);
+        cmd.angular.z = V(1);
+        if (sequence.run() != reported) {
+          reported = sequence.run();
+          if (!sequence.done()) {
+            ROS_INFO("run %d of %d (%s)", reported + 1, 2 * runs_per_direction,
+                     sequence.direction() == SquareDirection::clockwise ? "clockwise"
+                                                                        : "counter-clockwise");
+          }
+        }
+      }
+      cmd_pub.publish(cmd);
+      loop.sleep();
+    }
+    cmd_pub.publish(geometry_msgs::Twist());
+    if (!sequence.done()) return 1;
+    runs = sequence.runs();
+  }
+  if (!reportInvalid(runs.validate(params.side_length, keyPrefix(pnh, "errors")))) return 1;
+  for (const Eigen::Vector2d& e : runs.clockwise)
+    ROS_INFO("cw  end error (%+.4f, %+.4f) m", e.x(), e.y());
+  for (const Eigen::Vector2d& e : runs.counter_clockwise) {
+    ROS_INFO("ccw end error (%+.4f, %+.4f) m", e.x(), e.y());
+  }
+
+  const UmbmarkCalibration cal = calibrateUmbmark(params, runs);
+  if (!cal.converged) {
+    ROS_ERROR("the UMBmark fit did not converge in %d iterations: E_d = %g, E_b = %g",
+              cal.iterations, cal.E_d, cal.E_b);
+    return 2;
+  }
+  ROS_INFO("alpha = %.3f deg, beta = %.3f deg; E_d = %.6f, E_b = %.6f", cal.alpha * 180.0 / M_PI,
+           cal.beta * 180.0 / M_PI, cal.E_d, cal.E_b);
+  ROS_INFO("E_max,syst %.4f m, predicted after the correction %.4f m (%.0fx smaller)",
+           cal.error_before, cal.error_after, cal.error_before / std::max(cal.error_after, 1e-12));
+  const std::string yaml = umbmarkYaml(cal);
+  std::ofstream file(output);
+  file << yaml;
+  if (!file) {
+    ROS_ERROR("cannot write %s", output.c_str());
+    return 1;
+  }
+  ROS_INFO("wrote %s:\n%s", output.c_str(), yaml.c_str());
+  return 0;
+}
