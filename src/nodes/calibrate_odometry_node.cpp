@@ -33,11 +33,17 @@ Eigen::Vector3d planarPose(const nav_msgs::Odometry& m) {
 }
 
 /// ~name as [x0, y0, x1, y1, ...]: false when absent; a list of odd length leaves a NaN that
-/// UmbmarkRuns::validate names.
+/// UmbmarkRuns::validate names. `invalid` is set when ~name is there but not a list of numbers.
 bool readErrors(const ros::NodeHandle& pnh, const std::string& name,
-                std::vector<Eigen::Vector2d>& out) {
+                std::vector<Eigen::Vector2d>& out, bool& invalid) {
+  if (!pnh.hasParam(name)) return false;
   std::vector<double> v;
-  if (!pnh.getParam(name, v)) return false;
+  if (!pnh.getParam(name, v)) {
+    ROS_FATAL("%s must be a list of numbers [x0, y0, x1, y1, ...] (m)",
+              pnh.resolveName(name).c_str());
+    invalid = true;
+    return false;
+  }
   for (std::size_t i = 0; i < v.size(); i += 2) {
     out.emplace_back(v[i], i + 1 < v.size() ? v[i + 1] : NAN);
   }
@@ -82,8 +88,11 @@ int main(int argc, char** argv) {
   }
 
   UmbmarkRuns runs;
-  const bool typed_cw = readErrors(pnh, "errors/clockwise", runs.clockwise);
-  const bool typed_ccw = readErrors(pnh, "errors/counter_clockwise", runs.counter_clockwise);
+  bool invalid = false;
+  const bool typed_cw = readErrors(pnh, "errors/clockwise", runs.clockwise, invalid);
+  const bool typed_ccw =
+      readErrors(pnh, "errors/counter_clockwise", runs.counter_clockwise, invalid);
+  if (invalid) return 1;
   const bool typed = typed_cw || typed_ccw;
   if (!typed) {
     if (!readParam(pnh, "i_am_free_to_move", false)) {
