@@ -12,11 +12,10 @@
 
 #include <gtest/gtest.h>
 
-#include "../support/controller_frames.h"
-
 #include <cmath>
 #include <memory>
 
+#include "../support/controller_frames.h"
 #include "diff_drive_can/can/motor_driver.h"
 #include "diff_drive_can/core/odometry/odometry.h"
 #include "diff_drive_can/core/odometry/wheel_angle_feed.h"
