@@ -13,6 +13,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include "diff_drive_can/core/control/umbmark_sequence.h"
 #include "diff_drive_can/core/odometry/odometry.h"
@@ -23,6 +24,7 @@ using namespace diff_drive_can;
 namespace {
 
 constexpr double kMachineTol = 1e-12;    ///< identities that hold to rounding [m, rad]
+constexpr double kFrameTol = 1e-9;       ///< poses through two frames over 4 squares [m]
 constexpr double kRoundTripTol = 1e-9;   ///< E_d, E_b recovered from the exact model [1]
 constexpr double kFirstOrderRel = 0.03;  ///< first order against the exact model, small errors
 constexpr double kEdTol = 5e-4;          ///< 0.05 %: E_d recovered from the simulated runs
@@ -161,6 +163,57 @@ TEST(UmbmarkCalibration, InputChecksNameEachInvalidInput) {
   EXPECT_EQ(e[0], "clockwise = (none) must be at least one run");
   EXPECT_EQ(e[1], "counter_clockwise[1]/x = nan must be finite");
   EXPECT_EQ(e[2], "counter_clockwise[1]/y = 20 must be within the perimeter 4L = 16 m");
+}
+
+TEST(SquareDriver, ParametersNameEachInvalidOne) {
+  SquareDriverParameters p;
+  EXPECT_TRUE(p.validate().empty());
+  p.linear_speed = 0.0;
+  p.cross_track_gain = -1.0;
+  p.heading_tolerance = NAN;
+  const auto e = p.validate("calibrate_odometry/");
+  ASSERT_EQ(e.size(), 3u);
+  EXPECT_EQ(e[0], "calibrate_odometry/linear_speed = 0 must be > 0");
+  EXPECT_EQ(e[1], "calibrate_odometry/cross_track_gain = -1 must be >= 0");
+  EXPECT_EQ(e[2], "calibrate_odometry/heading_tolerance = nan must be finite");
+}
+
+TEST(UmbmarkSequence, ErrorsAreInEachRunsStartFramesAndTheRunsAlternateDirections) {
+  // A kinematic robot without errors (the odometry integrates cmd_vel exactly) whose true frame
+  // is the odometry's rotated by 90° and shifted: each run's error, both displacements in their
+  // own start frames, is 0. Two runs clockwise, then two counter-clockwise.
+  UmbmarkSequence seq(2.0, 2);
+  const Eigen::Vector3d offset(5.0, -3.0, M_PI_2);  // the odometry's origin in the true frame
+  auto toTrue = [&](const Eigen::Vector3d& p) {
+    const double c = std::cos(offset.z()), s = std::sin(offset.z());
+    return Eigen::Vector3d(offset.x() + c * p.x() - s * p.y(), offset.y() + s * p.x() + c * p.y(),
+                           offset.z() + p.z());
+  };
+  const double dt = 0.02;
+  Eigen::Vector3d odom(1.0, 2.0, 0.3);  // where the first run starts
+  std::vector<SquareDirection> directions;
+  int run = -1;
+  for (int k = 0; k < 100000 && !seq.done(); ++k) {
+    if (seq.run() != run) {
+      run = seq.run();
+      directions.push_back(seq.direction());
+    }
+    const Eigen::Vector2d V = seq.step(odom, toTrue(odom), dt);
+    const double h = 0.5 * V(1) * dt;  // exact arc over the period
+    const double chord = std::abs(h) > 1e-9 ? V(0) * dt * std::sin(h) / h : V(0) * dt;
+    odom +=
+        Eigen::Vector3d(chord * std::cos(odom.z() + h), chord * std::sin(odom.z() + h), 2.0 * h);
+  }
+  ASSERT_TRUE(seq.done());
+  const std::vector<SquareDirection> expected = {
+      SquareDirection::clockwise, SquareDirection::clockwise, SquareDirection::counter_clockwise,
+      SquareDirection::counter_clockwise};
+  EXPECT_EQ(directions, expected);
+  ASSERT_EQ(seq.runs().clockwise.size(), 2u);
+  ASSERT_EQ(seq.runs().counter_clockwise.size(), 2u);
+  for (const auto* v : {&seq.runs().clockwise, &seq.runs().counter_clockwise}) {
+    for (const Eigen::Vector2d& e : *v) EXPECT_LT(e.norm(), kFrameTol);
+  }
 }
 
 namespace {
