@@ -48,6 +48,8 @@ add_library(diff_drive_can_core
   src/core/control/loop_input.cpp
   src/core/control/period_scheduler.cpp
   src/core/control/speed_limiter.cpp
+  src/core/control/square_driver.cpp
+  src/core/control/umbmark_sequence.cpp
   src/core/control/wheel_speed_controller.cpp
   src/core/control/wheel_speed_estimator.cpp
   src/core/identification/bus_record.cpp
@@ -68,6 +70,7 @@ add_library(diff_drive_can_core
   src/core/model/wheel_constraints.cpp
   src/core/odometry/odometry.cpp
   src/core/odometry/odometry_report.cpp
+  src/core/odometry/umbmark.cpp
   src/core/odometry/wheel_angle_feed.cpp
   src/core/odometry/wheel_states_pairing.cpp
   src/core/parameter_check.cpp
@@ -113,7 +116,8 @@ target_link_libraries(diff_drive_can_ros diff_drive_can_socketcan diff_drive_can
                       diff_drive_can_core ${catkin_LIBRARIES})
 
 # Nodes: src/nodes/<name>_node.cpp → <name>.
-set(NODES base_controller bus_recorder can_driver excite identify_online motor_sim odometry)
+set(NODES base_controller bus_recorder calibrate_odometry can_driver excite identify_online motor_sim
+          odometry)
 foreach(name ${NODES})
   add_executable(${name} src/nodes/${name}_node.cpp)
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp)
@@ -166,7 +170,8 @@ if(CATKIN_ENABLE_TESTING)
       robot_parameters_test shipped_configuration_test
       parameter_double_buffer_test simulated_base_test simulated_motor_controller_test
       socketcan_test speed_limiter_test
-      state_equation_test urdf_geometry_test urdf_inertials_test wheel_constraints_test
+      state_equation_test umbmark_test urdf_geometry_test urdf_inertials_test
+      wheel_constraints_test
       wheel_feedback_input_test
       wheel_speed_controller_test wheel_speed_estimator_test wheel_state_conversion_test
       wheel_states_pairing_test)
