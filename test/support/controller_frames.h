@@ -1,5 +1,6 @@
-// The motor controllers' frames (doc/can_protocol.md) built for the tests through the package's
-// own codec, so a test writes what a controller would send: feedback 0x180+n, heartbeat 0x700+n.
+// The bus's frames (doc/can_protocol.md) built for the tests through the package's own codec, so
+// a test writes what a controller (feedback 0x180+n, heartbeat 0x700+n) or the base (command
+// 0x200+n) would send.
 #pragma once
 
 #include <cstdint>
@@ -29,6 +30,17 @@ inline bool heartbeatFrame(uint8_t node, CanFrame& frame,
   hb.state = state;
   hb.supply_voltage = supply_voltage_V;
   return protocol::encodeHeartbeat(node, hb, frame) == protocol::CodecStatus::ok;
+}
+
+/// The base's command to node `node`: armature voltage [V], Enable, Brake, rolling counter.
+inline bool commandFrame(uint8_t node, double voltage_V, bool enable, bool brake, uint8_t counter,
+                         CanFrame& frame) {
+  protocol::VoltageCommand c;
+  c.voltage = voltage_V;
+  c.enable = enable;
+  c.brake = brake;
+  c.counter = counter;
+  return protocol::encodeCommand(node, c, frame) == protocol::CodecStatus::ok;
 }
 
 }  // namespace test

@@ -11,6 +11,8 @@
 
 #include <vector>
 
+#include "../support/controller_frames.h"
+
 using namespace diff_drive_can;
 
 namespace {
@@ -22,13 +24,8 @@ constexpr uint8_t kRight = 1, kLeft = 2;
 constexpr double kCountsPerRev = 2048;
 
 CanFrame command(uint8_t node, double voltage, bool enable, bool brake, uint8_t counter) {
-  protocol::VoltageCommand c;
-  c.voltage = voltage;
-  c.enable = enable;
-  c.brake = brake;
-  c.counter = counter;
   CanFrame f;
-  EXPECT_EQ(protocol::encodeCommand(node, c, f), protocol::CodecStatus::ok);
+  EXPECT_TRUE(test::commandFrame(node, voltage, enable, brake, counter, f));
   return f;
 }
 

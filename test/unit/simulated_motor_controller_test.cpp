@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "../support/controller_frames.h"
 #include "diff_drive_can/core/simulation/feedback_transmitter.h"
 
 using namespace diff_drive_can;
@@ -21,13 +22,8 @@ constexpr int64_t kT0 = 1'000'000'000;       ///< an arbitrary start time [ns]
 
 CanFrame commandFrame(double voltage, bool enable, bool brake, uint8_t counter,
                       uint8_t node = kNode) {
-  protocol::VoltageCommand c;
-  c.voltage = voltage;
-  c.enable = enable;
-  c.brake = brake;
-  c.counter = counter;
   CanFrame f;
-  EXPECT_EQ(protocol::encodeCommand(node, c, f), protocol::CodecStatus::ok);
+  EXPECT_TRUE(test::commandFrame(node, voltage, enable, brake, counter, f));
   return f;
 }
 
